@@ -5,10 +5,11 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use grasp_harness::ik::{self, IkParams};
-use grasp_harness::robot::RobotModel;
+use grasp_harness::robot::ik::{self, IkParams};
+use grasp_harness::robot::model::RobotModel;
+use grasp_harness::run::record::Mode;
+use grasp_harness::run::trial::TrialContext;
 use grasp_harness::scene;
-use grasp_harness::trial::{Mode, TrialContext};
 
 fn context(scene_file: &str, mode: Mode) -> TrialContext {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -19,7 +20,7 @@ fn context(scene_file: &str, mode: Mode) -> TrialContext {
     let dynamics = match mode {
         Mode::Kinematic => None,
         Mode::Dynamic => Some(
-            grasp_harness::dynamic_trial::DynamicsContext::new(&robot, &s.scene).expect("physics"),
+            grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).expect("physics"),
         ),
     };
     TrialContext {
@@ -39,7 +40,7 @@ fn bench_ik(c: &mut Criterion) {
     let p = IkParams::default();
     c.bench_function("ik_solve_from_home", |b| {
         b.iter(|| {
-            let mut rng = grasp_harness::sampling::trial_rng(1, 0);
+            let mut rng = grasp_harness::grasp::sampling::trial_rng(1, 0);
             black_box(ik::solve(r, black_box(&target), &r.home, &p, &mut rng).is_ok())
         })
     });

@@ -1,11 +1,13 @@
 //! Probe: how far does an untouched upright cylinder creep on the table? (arm parked at home)
-use grasp_harness::dynamics::{simulate, Cylinder, MotionPlan};
-use grasp_harness::{robot::RobotModel, scene};
+use grasp_harness::grasp::sampling::Cylinder;
+use grasp_harness::sim::motion::MotionPlan;
+use grasp_harness::sim::simulate::simulate;
+use grasp_harness::{robot::model::RobotModel, scene};
 fn main() {
     let sets: Vec<String> = std::env::args().skip(1).collect();
     let s = scene::load(std::path::Path::new("scenes/default.toml"), &sets).unwrap();
     let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap();
-    let dynx = grasp_harness::dynamic_trial::DynamicsContext::new(&robot, &s.scene).unwrap();
+    let dynx = grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).unwrap();
     let home = robot.home.clone();
     let plan = MotionPlan {
         home: home.clone(),
@@ -32,7 +34,7 @@ fn main() {
             &dynx.arm,
             &spec,
             &dynx.physics,
-            &dynx.durations,
+            &dynx.motion,
             &plan,
             &dynx.thresholds,
             None,

@@ -5,11 +5,12 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Parser, Subcommand};
 
 use crate::error::{HarnessError, Result};
-use crate::report::read_json;
-use crate::robot::RobotModel;
-use crate::runner::{RunConfig, Shard};
+use crate::robot::model::RobotModel;
+use crate::run::record::Mode;
+use crate::run::runner::{RunConfig, Shard};
+use crate::run::summary::read_json;
+use crate::run::trial::TrialContext;
 use crate::scene;
-use crate::trial::{Mode, TrialContext};
 
 const ABOUT: &str = "Tests robot grasps of randomized cylinders in Rapier physics simulation.";
 
@@ -186,12 +187,12 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
                 report: false,
             };
             let (cfg, ctx) = prepare_run(&args)?;
-            crate::runner::run(&cfg, &ctx)?;
+            crate::run::runner::run(&cfg, &ctx)?;
             out
         }
     };
-    let settings: crate::runner::RunSettings = read_json(&run_dir.join("run.json"))?;
-    let summary: crate::report::Summary = read_json(&run_dir.join("summary.json"))?;
+    let settings: crate::run::runner::RunSettings = read_json(&run_dir.join("run.json"))?;
+    let summary: crate::run::summary::Summary = read_json(&run_dir.join("summary.json"))?;
     if a.write {
         let mut b = existing.unwrap_or_default();
         b.upsert(Entry::from_run(&settings, &summary).map_err(gate_err)?);
@@ -410,7 +411,7 @@ pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
     });
     let dynamics = match a.mode {
         Mode::Kinematic => None,
-        Mode::Dynamic => Some(crate::dynamic_trial::DynamicsContext::new(
+        Mode::Dynamic => Some(crate::run::trial::DynamicsContext::new(
             &robot,
             &loaded.scene,
         )?),
@@ -441,11 +442,11 @@ pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
 pub fn pose_json(a: &PoseArgs) -> Result<String> {
     let c = parse_vec3("--center", &a.center)?;
     let ax = parse_vec3("--axis", &a.axis)?;
-    let cand = crate::grasp::primary_pose(c.into(), ax.into(), a.standoff).map_err(|e| {
+    let cand = crate::grasp::seed::primary_pose(c.into(), ax.into(), a.standoff).map_err(|e| {
         let arg = match e {
-            crate::grasp::GraspMathError::BadAxis(_) => "--axis",
-            crate::grasp::GraspMathError::BadCenter(_) => "--center",
-            crate::grasp::GraspMathError::BadStandoff(_) => "--standoff",
+            crate::grasp::seed::GraspMathError::BadAxis(_) => "--axis",
+            crate::grasp::seed::GraspMathError::BadCenter(_) => "--center",
+            crate::grasp::seed::GraspMathError::BadStandoff(_) => "--standoff",
         };
         HarnessError::arg(arg, e.to_string())
     })?;

@@ -75,3 +75,13 @@ impl HarnessError {
 
 /// Result alias used across the crate.
 pub type Result<T, E = HarnessError> = std::result::Result<T, E>;
+
+/// A parser's message on one line (toml's and urdf-rs's messages can span several): its
+/// non-empty lines, trimmed, joined by `; `.
+pub fn one_line(s: &str) -> String {
+    s.split('\n')
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
+}

@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::report::{wilson, Summary, Z95};
-use crate::runner::RunSettings;
+use crate::run::runner::RunSettings;
+use crate::run::summary::{wilson, Summary, Z95};
 
 /// The `format_version` this module writes and the only one it reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -1577,7 +1577,7 @@ angle_count = 11
             overrides: e.overrides.clone(),
             seed: e.seed,
             trials: e.trials,
-            mode: crate::trial::Mode::Dynamic,
+            mode: crate::run::record::Mode::Dynamic,
             shard: None,
         }
     }
@@ -1626,7 +1626,7 @@ angle_count = 11
             ]
         );
         let mut s3 = s.clone();
-        s3.mode = crate::trial::Mode::Kinematic;
+        s3.mode = crate::run::record::Mode::Kinematic;
         assert!(e.changes(&s3).is_err());
         let mut sum = summary(&e);
         sum.complete = false;

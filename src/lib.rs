@@ -1,30 +1,25 @@
 //! grasp-harness: tests robot grasps of randomized cylinders in Rapier physics simulation.
 //!
-//! Data flow: a scene file ([`scene`]) → a cylinder sampled per trial from (run seed, trial
-//! index) ([`sampling`]) → the seed document's candidate sweep, eqs. 1–10 ([`grasp`]) → IK on
-//! the URDF chain ([`robot`], [`ik`]) and parry clearance checks ([`acceptance`]) → in dynamic
-//! mode, a Rapier world driven by joint motors with parry contact checks → a
-//! [`trial::TrialRecord`] with one [`trial::Outcome`] → CSV rows and a summary ([`report`]),
-//! run in parallel with ordered, interrupt-safe output ([`runner`]).
+//! The data flow of a trial, and the modules in that order (imports run one way, down this
+//! list): a scene file ([`scene`], which only aggregates the config types that live beside
+//! the code they configure) → a cylinder sampled from (run seed, trial index)
+//! ([`grasp::sampling`]) → the seed document's candidates, eqs. 1–10 ([`grasp::seed`]) → IK
+//! on the URDF chain ([`robot`]) and parry clearance checks ([`grasp::acceptance`]), tried in
+//! order by [`grasp::sweep`] → in dynamic mode, the Rapier world driven by joint motors with
+//! parry contact checks ([`sim`], the only modules that name Rapier types, with the
+//! nalgebra ↔ glam border in [`geometry`]) → one [`outcome::Outcome`] in a
+//! [`run::record::TrialRecord`] ([`run::trial`]) → ordered, interrupt-safe CSV rows and a
+//! summary ([`run::runner`]) → statistics, the regression gate and the HTML report
+//! ([`analysis`]). [`cli`] turns arguments into these calls.
 
-pub mod acceptance;
 pub mod cli;
-pub mod contact;
-pub mod controller;
-pub mod convert;
-pub mod dynamic_trial;
-pub mod dynamics;
 pub mod error;
 pub mod gate;
+pub mod geometry;
 pub mod grasp;
 pub mod html_report;
-pub mod ik;
-pub mod replay;
-pub mod report;
+pub mod outcome;
 pub mod robot;
-pub mod runner;
-pub mod sampling;
+pub mod run;
 pub mod scene;
-pub mod shards;
-pub mod trial;
-pub mod world;
+pub mod sim;

@@ -35,13 +35,13 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Merge(m)) => {
-            let summary = grasp_harness::shards::merge(&m.out, &m.shards, m.force)?;
+            let summary = grasp_harness::run::shards::merge(&m.out, &m.shards, m.force)?;
             print!("{}", summary.human());
             println!("wrote {}", m.out.join("trials.csv").display());
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Replay(r)) => {
-            let rep = grasp_harness::replay::replay(&r.run, r.trial, r.trajectory.as_deref())?;
+            let rep = grasp_harness::run::replay::replay(&r.run, r.trial, r.trajectory.as_deref())?;
             print!("{}", rep.text);
             if rep.reproduced {
                 Ok(ExitCode::SUCCESS)
@@ -58,8 +58,8 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
 
 fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
     let (cfg, ctx) = cli::prepare_run(r)?;
-    let _ = grasp_harness::runner::interrupt_flag();
-    let result = grasp_harness::runner::run(&cfg, &ctx);
+    let _ = grasp_harness::run::runner::interrupt_flag();
+    let result = grasp_harness::run::runner::run(&cfg, &ctx);
     let summary_path = cfg.out.join("summary.json");
     match result {
         Ok(summary) => {

@@ -7,153 +7,19 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{HarnessError, Result};
-use crate::grasp::SweepParams;
-use crate::ik::IkParams;
+use crate::error::{one_line, HarnessError, Result};
+use crate::grasp::acceptance::AcceptanceConfig;
+use crate::grasp::sampling::{CylinderConfig, Placement, TableConfig};
+use crate::grasp::seed::SweepParams;
+use crate::grasp::sweep::SweepConfig;
+use crate::robot::ik::IkParams;
+use crate::robot::model::RobotConfig;
+use crate::sim::motion::MotionConfig;
+use crate::sim::settings::PhysicsSettings;
+use crate::sim::simulate::Thresholds;
 
-/// A closed interval `[min, max]` sampled uniformly.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct UniformRange {
-    /// Lower bound (inclusive).
-    pub min: f64,
-    /// Upper bound (inclusive).
-    pub max: f64,
-}
-
-impl UniformRange {
-    fn check(&self, field: &str, lower_bound: Option<f64>) -> std::result::Result<(), String> {
-        if !self.min.is_finite() || !self.max.is_finite() {
-            return Err(format!(
-                "{field}: min and max must be finite numbers, got min = {}, max = {}",
-                self.min, self.max
-            ));
-        }
-        if self.min > self.max {
-            return Err(format!(
-                "{field}: min ({}) must not exceed max ({})",
-                self.min, self.max
-            ));
-        }
-        if let Some(lb) = lower_bound {
-            if self.min <= lb {
-                return Err(format!("{field}.min: must be > {lb}, got {}", self.min));
-            }
-        }
-        Ok(())
-    }
-}
-
-/// How the cylinder's axis and centroid are placed (SPEC §1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Placement {
-    /// Axis (0, 0, 1), centroid at z = h/2 (standing on the table).
-    Upright,
-    /// Axis (cos ψ, sin ψ, 0), centroid at z = radius (lying on the table).
-    Lying,
-    /// Axis uniform on the unit sphere, centroid z from `cylinder.z`.
-    FreeAxis,
-}
-
-/// The robot description: which URDF, which joints move, where the TCP is.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotConfig {
-    /// URDF path, relative to the scene file's folder.
-    pub urdf: PathBuf,
-    /// Arm joint names in chain order (the IK variables).
-    pub arm_joints: Vec<String>,
-    /// The two finger joints; the second mirrors the first (the URDF `mimic`).
-    pub finger_joints: Vec<String>,
-    /// The links whose colliders are the fingers, in the same order as `finger_joints`.
-    pub finger_links: Vec<String>,
-    /// The link the TCP is attached to.
-    pub tcp_link: String,
-    /// TCP offset in `tcp_link`'s frame, metres (e.g. [0, 0, 0.105] for the Panda hand).
-    #[serde(default)]
-    pub tcp_offset: [f64; 3],
-    /// Home configuration of the arm joints, radians.
-    pub home: Vec<f64>,
-    /// Open finger joint position, metres per finger.
-    pub finger_open: f64,
-}
-
-/// The sampled cylinder (SPEC §1).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CylinderConfig {
-    /// Axis placement mode.
-    pub placement: Placement,
-    /// Radius, metres.
-    pub radius: UniformRange,
-    /// Height, metres.
-    pub height: UniformRange,
-    /// Mass, kilograms.
-    pub mass: UniformRange,
-    /// Horizontal distance ρ of the centroid from the base, metres.
-    pub distance: UniformRange,
-    /// Bearing φ of the centroid from +x, degrees.
-    pub bearing_deg: UniformRange,
-    /// Axis yaw ψ for `lying`, degrees.
-    #[serde(default)]
-    pub yaw_deg: Option<UniformRange>,
-    /// Centroid height for `free-axis`, metres.
-    #[serde(default)]
-    pub z: Option<UniformRange>,
-    /// Held kinematically in place (free-axis): success = reached + two-finger contact.
-    #[serde(default)]
-    pub held: bool,
-    /// Coulomb friction coefficient of the cylinder.
-    pub friction: f64,
-}
-
-/// The fixed table: a box whose top face is the plane z = 0 (SPEC: world z up, table top z = 0).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TableConfig {
-    /// Top-face size along x and y, metres.
-    pub size: [f64; 2],
-    /// Centre of the top face in x, y, metres.
-    pub center: [f64; 2],
-    /// Thickness of the box, metres.
-    pub thickness: f64,
-    /// Coulomb friction coefficient.
-    pub friction: f64,
-}
-
-/// Candidate acceptance (SPEC §2.3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AcceptanceConfig {
-    /// Collision clearance margin, metres: closer than this counts as a collision.
-    pub margin: f64,
-    /// Check every pair of non-adjacent arm links.
-    pub self_collision: bool,
-}
-
-/// Motion phases (SPEC §2.4), seconds, and the lift height.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MotionConfig {
-    /// Home → pre-grasp, joint space, seconds.
-    pub pregrasp: f64,
-    /// Pre-grasp → grasp along ee_z, straight TCP line, seconds.
-    pub approach: f64,
-    /// Fingers close, force-limited, seconds.
-    pub close: f64,
-    /// Lift TCP in world z, seconds.
-    pub lift: f64,
-    /// Hold, seconds.
-    pub hold: f64,
-    /// Lift height, metres.
-    pub lift_height: f64,
-    /// Joint waypoints (IK solves) along each straight TCP line.
-    pub line_waypoints: usize,
-}
-
-/// Outcome thresholds (SPEC §3): the physics module's [`crate::dynamics::Thresholds`].
-pub type OutcomeConfig = crate::dynamics::Thresholds;
+/// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
+pub type OutcomeConfig = Thresholds;
 
 /// A whole scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -181,7 +47,7 @@ pub struct Scene {
     /// Outcome thresholds.
     pub outcome: OutcomeConfig,
     /// Physics of dynamic trials.
-    pub physics: crate::dynamics::PhysicsSettings,
+    pub physics: PhysicsSettings,
 }
 
 /// A scene as loaded: the parsed fields plus where it came from and what was overridden.
@@ -195,6 +61,18 @@ pub struct LoadedScene {
     pub text: String,
     /// `--set` overrides applied, as given.
     pub overrides: Vec<String>,
+}
+
+impl Scene {
+    /// The sections the candidate sweep reads.
+    pub fn sweep_config(&self) -> SweepConfig<'_> {
+        SweepConfig {
+            sweep: &self.sweep,
+            ik: &self.ik,
+            acceptance: &self.acceptance,
+            table: &self.table,
+        }
+    }
 }
 
 impl LoadedScene {
@@ -514,13 +392,4 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
         }
     })?;
     Ok(())
-}
-
-/// A parser message on one line (toml's messages can span several).
-fn one_line(s: &str) -> String {
-    s.split('\n')
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join("; ")
 }

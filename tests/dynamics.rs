@@ -4,12 +4,15 @@
 mod common;
 use common::*;
 
-use grasp_harness::dynamics::{simulate, Cylinder, DynOutcome};
-use grasp_harness::robot::RobotModel;
-use grasp_harness::runner::read_rows;
-use grasp_harness::sampling::{sample_cylinder, trial_rng};
+use grasp_harness::grasp::sampling::Cylinder;
+use grasp_harness::grasp::sampling::{sample_cylinder, trial_rng};
+use grasp_harness::grasp::sweep::sweep;
+use grasp_harness::robot::model::RobotModel;
+use grasp_harness::run::record::{Mode, TrialRecord};
+use grasp_harness::run::runner::read_rows;
+use grasp_harness::run::trial::TrialContext;
 use grasp_harness::scene;
-use grasp_harness::trial::{sweep, Mode, TrialContext, TrialRecord};
+use grasp_harness::sim::simulate::{simulate, DynOutcome};
 
 fn run_dynamic(trials: &str, seed: &str, extra: &[&str]) -> Vec<TrialRecord> {
     let d = tempfile::tempdir().unwrap();
@@ -183,7 +186,7 @@ fn a_cylinder_heavier_than_the_grip_can_hold_slips() {
 fn a_cylinder_in_the_arms_path_is_knocked() {
     let s = scene::load(&scene("default.toml"), &[]).unwrap();
     let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap();
-    let dynx = grasp_harness::dynamic_trial::DynamicsContext::new(&robot, &s.scene).unwrap();
+    let dynx = grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).unwrap();
     let ctx = TrialContext {
         scene: s.scene.clone(),
         robot,
@@ -196,7 +199,7 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
     for k in 0..40 {
         let mut rng = trial_rng(4, k);
         let cyl = sample_cylinder(&ctx.scene.cylinder, &mut rng);
-        let sw = sweep(&ctx.robot, &ctx.scene, &cyl, &mut rng);
+        let sw = sweep(&ctx.robot, &ctx.scene.sweep_config(), &cyl, &mut rng);
         let Some((cand, pre, grasp)) = &sw.accepted else {
             continue;
         };
@@ -205,7 +208,15 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
         }
         // Plan for the sampled cylinder, then put it 6 cm along the approach, towards the
         // pre-grasp pose: right where the closed-in fingers and hand pass.
-        let plan = dynx.plan(&ctx.robot, &ctx.scene, cand, &cyl, pre, grasp);
+        let plan = grasp_harness::sim::motion::plan(
+            &ctx.robot,
+            &ctx.scene.motion,
+            &ctx.scene.ik,
+            cand,
+            &cyl,
+            pre,
+            grasp,
+        );
         let ee_z = cand.rotation.matrix().column(2).into_owned();
         let spec = Cylinder {
             center: cyl.center - 0.06 * ee_z,
@@ -219,7 +230,7 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
             &dynx.arm,
             &spec,
             &dynx.physics,
-            &dynx.durations,
+            &dynx.motion,
             &plan,
             &dynx.thresholds,
             None,

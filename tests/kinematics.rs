@@ -4,8 +4,8 @@
 mod common;
 use common::*;
 
-use grasp_harness::ik::{self, IkFailureKind, IkParams};
-use grasp_harness::robot::RobotModel;
+use grasp_harness::robot::ik::{self, IkFailureKind, IkParams};
+use grasp_harness::robot::model::RobotModel;
 use grasp_harness::scene;
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use grasp_harness::runner::read_rows;
+use grasp_harness::run::runner::read_rows;
 
 fn run_args(out: &Path, mode: &str, trials: &str, extra: &[&str]) -> Vec<String> {
     let mut v: Vec<String> = ["--mode", mode, "--trials", trials, "--quiet", "--out"]
@@ -269,8 +269,9 @@ fn replay_reproduces_a_recorded_dynamic_trial() {
 /// still describes the trial's cylinder, and the caller goes on.
 #[test]
 fn a_panicking_trial_becomes_an_unstable_record() {
-    use grasp_harness::robot::RobotModel;
-    use grasp_harness::trial::{Mode, TrialContext};
+    use grasp_harness::robot::model::RobotModel;
+    use grasp_harness::run::record::Mode;
+    use grasp_harness::run::trial::TrialContext;
     let s = grasp_harness::scene::load(&scene("default.toml"), &[]).unwrap();
     let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap();
     let ctx = TrialContext {
@@ -281,7 +282,8 @@ fn a_panicking_trial_becomes_an_unstable_record() {
         dynamics: None,
     };
     let normal = ctx.run(3);
-    let rec = grasp_harness::runner::guarded(&ctx, 3, || panic!("engine blew up at step {}", 42));
+    let rec =
+        grasp_harness::run::runner::guarded(&ctx, 3, || panic!("engine blew up at step {}", 42));
     assert_eq!(rec.outcome.as_str(), "unstable");
     assert_eq!(
         rec.unstable_reason.as_deref(),
@@ -291,6 +293,6 @@ fn a_panicking_trial_becomes_an_unstable_record() {
         (rec.trial, rec.cyl_x, rec.radius),
         (normal.trial, normal.cyl_x, normal.radius)
     );
-    let ok = grasp_harness::runner::guarded(&ctx, 3, || ctx.run(3));
+    let ok = grasp_harness::run::runner::guarded(&ctx, 3, || ctx.run(3));
     assert_eq!(ok, normal);
 }

@@ -3,8 +3,9 @@
 
 use std::path::Path;
 
-use grasp_harness::robot::{parse_urdf, RobotModel};
-use grasp_harness::scene::RobotConfig;
+use grasp_harness::robot::model::RobotConfig;
+use grasp_harness::robot::model::RobotModel;
+use grasp_harness::robot::urdf::parse_urdf;
 
 fn cfg() -> RobotConfig {
     RobotConfig {

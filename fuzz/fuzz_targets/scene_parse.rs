@@ -13,8 +13,8 @@ fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("fuzz.toml");
     if let Ok(loaded) = grasp_harness::scene::load_str(path, text, &overrides) {
         // A scene that validates must be usable by the sampler without panicking.
-        let mut rng = grasp_harness::sampling::trial_rng(1, 0);
-        let c = grasp_harness::sampling::sample_cylinder(&loaded.scene.cylinder, &mut rng);
-        let _ = grasp_harness::grasp::candidates(c.center, c.axis.into_inner(), &loaded.scene.sweep);
+        let mut rng = grasp_harness::grasp::sampling::trial_rng(1, 0);
+        let c = grasp_harness::grasp::sampling::sample_cylinder(&loaded.scene.cylinder, &mut rng);
+        let _ = grasp_harness::grasp::seed::candidates(c.center, c.axis.into_inner(), &loaded.scene.sweep);
     }
 });

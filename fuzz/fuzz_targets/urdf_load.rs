@@ -7,8 +7,8 @@ use libfuzzer_sys::fuzz_target;
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let path = std::path::Path::new("/nonexistent/fuzz.urdf");
-    let Ok(urdf) = grasp_harness::robot::parse_urdf(text, path) else { return };
-    let cfg = grasp_harness::scene::RobotConfig {
+    let Ok(urdf) = grasp_harness::robot::urdf::parse_urdf(text, path) else { return };
+    let cfg = grasp_harness::robot::model::RobotConfig {
         urdf: path.into(),
         arm_joints: vec!["j1".into(), "j2".into()],
         finger_joints: vec!["f1".into(), "f2".into()],
@@ -18,7 +18,7 @@ fuzz_target!(|data: &[u8]| {
         home: vec![0.0, 0.0],
         finger_open: 0.01,
     };
-    if let Ok(model) = grasp_harness::robot::RobotModel::from_urdf(urdf, path, &cfg) {
+    if let Ok(model) = grasp_harness::robot::model::RobotModel::from_urdf(urdf, path, &cfg) {
         let _ = model.tcp_pose(&model.home);
         let _ = model.link_poses(&model.home, model.finger_open);
         let _ = model.tcp_jacobian(&model.home);

@@ -10,7 +10,7 @@ use nalgebra::{Isometry3, Matrix6, Vector6};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::robot::RobotModel;
+use crate::robot::model::RobotModel;
 
 /// Solver settings (the scene's `[ik]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,7 +1,7 @@
 //! Builds the Rapier world of one dynamic trial (table, cylinder, arm, in that order).
-//! Pose conversions go through [`crate::convert`], the one nalgebra ↔ glam border.
+//! Pose conversions go through [`crate::geometry`], the one nalgebra ↔ glam border.
 
-use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{
     CoefficientCombineRule, ColliderBuilder, ColliderHandle, FrictionModel, Group,
@@ -10,43 +10,20 @@ use rapier3d::prelude::{
 };
 use rapier3d_urdf::UrdfMultibodyOptions;
 
-use crate::dynamics::{
-    Cylinder, FrictionCombine, FrictionModelSetting, PhysicsSettings, PreparedArm,
-};
+use crate::geometry::cylinder_rotation;
+use crate::grasp::sampling::Cylinder;
+use crate::sim::arm::PreparedArm;
+use crate::sim::settings::{FrictionCombine, FrictionModelSetting, PhysicsSettings};
 
-pub use crate::convert::{
+pub use crate::geometry::{
     from_pose as pose_to_iso, from_vector as vec_to_na, to_pose as iso_to_pose,
 };
-
-/// The rotation taking Rapier's cylinder axis (local +y) onto `axis`.
-pub fn y_onto(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::y(), axis).unwrap_or_else(|| {
-        // Antiparallel: any half turn about an axis perpendicular to y.
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-    })
-}
-
-/// The cylinder body's rotation: local y onto the axis and, when the axis is not vertical,
-/// local +x (a prism face normal) straight down, so a lying prism rests on a face.
-pub fn cylinder_rotation(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
-    let down = -Vector3::z();
-    let d = down - axis.dot(&down) * axis.into_inner();
-    if d.norm() < 1e-6 {
-        return y_onto(axis);
-    }
-    let x = d.normalize();
-    let y = axis.into_inner();
-    let z = x.cross(&y);
-    UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(
-        nalgebra::Matrix3::from_columns(&[x, y, z]),
-    ))
-}
 
 /// Handles of the arm inside one trial world.
 pub struct ArmHandles {
     /// A joint handle of the arm multibody (its first arm joint), to reach the multibody.
     pub multibody: MultibodyJointHandle,
-    /// Multibody link id of each arm joint, in [`crate::dynamics::ArmSpec::arm_joints`] order.
+    /// Multibody link id of each arm joint, in [`crate::sim::arm::ArmSpec::arm_joints`] order.
     pub arm_links: Vec<usize>,
     /// Index of each arm joint's coordinate in its link's joint coordinates (3 = revolute, 0 = prismatic).
     pub arm_axes: Vec<usize>,

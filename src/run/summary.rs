@@ -7,9 +7,10 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::acceptance::Rejection;
 use crate::error::{HarnessError, Result};
-use crate::trial::{Outcome, TrialRecord};
+use crate::grasp::acceptance::Rejection;
+use crate::outcome::Outcome;
+use crate::run::record::TrialRecord;
 
 /// The harness version recorded in every output file.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,4 +1,5 @@
-//! (scene, run seed, trial index) → the cylinder of one trial, and the trial's own RNG.
+//! (cylinder and table config, run seed, trial index) → the cylinder of one trial, and the
+//! trial's own RNG. The `[cylinder]` and `[table]` scene sections are defined here.
 //!
 //! Each trial's RNG is seeded from (run seed, trial index) alone, so a trial's result does
 //! not depend on thread count, shard, or which trials ran before it (SPEC §2.1).
@@ -6,8 +7,96 @@
 use nalgebra::{Point3, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
-use crate::scene::{CylinderConfig, Placement, UniformRange};
+/// A closed interval `[min, max]` sampled uniformly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformRange {
+    /// Lower bound (inclusive).
+    pub min: f64,
+    /// Upper bound (inclusive).
+    pub max: f64,
+}
+
+impl UniformRange {
+    /// Checks finiteness, order and an optional exclusive lower bound; the message names `field`.
+    pub fn check(&self, field: &str, lower_bound: Option<f64>) -> std::result::Result<(), String> {
+        if !self.min.is_finite() || !self.max.is_finite() {
+            return Err(format!(
+                "{field}: min and max must be finite numbers, got min = {}, max = {}",
+                self.min, self.max
+            ));
+        }
+        if self.min > self.max {
+            return Err(format!(
+                "{field}: min ({}) must not exceed max ({})",
+                self.min, self.max
+            ));
+        }
+        if let Some(lb) = lower_bound {
+            if self.min <= lb {
+                return Err(format!("{field}.min: must be > {lb}, got {}", self.min));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How the cylinder's axis and centroid are placed (SPEC §1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Placement {
+    /// Axis (0, 0, 1), centroid at z = h/2 (standing on the table).
+    Upright,
+    /// Axis (cos ψ, sin ψ, 0), centroid at z = radius (lying on the table).
+    Lying,
+    /// Axis uniform on the unit sphere, centroid z from `cylinder.z`.
+    FreeAxis,
+}
+
+/// The sampled cylinder (SPEC §1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderConfig {
+    /// Axis placement mode.
+    pub placement: Placement,
+    /// Radius, metres.
+    pub radius: UniformRange,
+    /// Height, metres.
+    pub height: UniformRange,
+    /// Mass, kilograms.
+    pub mass: UniformRange,
+    /// Horizontal distance ρ of the centroid from the base, metres.
+    pub distance: UniformRange,
+    /// Bearing φ of the centroid from +x, degrees.
+    pub bearing_deg: UniformRange,
+    /// Axis yaw ψ for `lying`, degrees.
+    #[serde(default)]
+    pub yaw_deg: Option<UniformRange>,
+    /// Centroid height for `free-axis`, metres.
+    #[serde(default)]
+    pub z: Option<UniformRange>,
+    /// Held kinematically in place (free-axis): success = reached + two-finger contact.
+    #[serde(default)]
+    pub held: bool,
+    /// Coulomb friction coefficient of the cylinder.
+    pub friction: f64,
+}
+
+/// The fixed table: a box whose top face is the plane z = 0 (SPEC: world z up, table top z = 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableConfig {
+    /// Top-face size along x and y, metres.
+    pub size: [f64; 2],
+    /// Centre of the top face in x, y, metres.
+    pub center: [f64; 2],
+    /// Thickness of the box, metres.
+    pub thickness: f64,
+    /// Coulomb friction coefficient.
+    pub friction: f64,
+}
 
 /// The RNG type of a trial (ChaCha8: portable, reproducible across platforms).
 pub type TrialRng = ChaCha8Rng;

@@ -5,8 +5,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{HarnessError, Result};
-use crate::report::{read_json, write_json_atomic, Summary, Tally};
-use crate::runner::{csv_header, read_rows, RunSettings};
+use crate::run::runner::{csv_header, read_rows, RunSettings};
+use crate::run::summary::{read_json, write_json_atomic, Summary, Tally};
 
 /// Merges the shard folders `dirs` into `out`. Returns the merged summary.
 pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {

@@ -3,15 +3,24 @@
 
 use nalgebra::{Isometry3, Translation3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
+use parry3d::math::Pose;
 use parry3d::query;
-use rapier3d::geometry::SharedShape;
-use rapier3d::math::Pose;
+use parry3d::shape::SharedShape;
 use serde::{Deserialize, Serialize};
 
-use crate::convert::to_pose;
-use crate::robot::{Drive, RobotModel};
-use crate::sampling::Cylinder;
-use crate::scene::TableConfig;
+use crate::geometry::to_pose;
+use crate::grasp::sampling::{Cylinder, TableConfig};
+use crate::robot::model::{Drive, RobotModel};
+
+/// Candidate acceptance (SPEC §2.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AcceptanceConfig {
+    /// Collision clearance margin, metres: closer than this counts as a collision.
+    pub margin: f64,
+    /// Check every pair of non-adjacent arm links.
+    pub self_collision: bool,
+}
 
 /// Why a candidate was rejected (the order is the order of the checks).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -64,7 +73,7 @@ pub struct Obstacles {
 pub fn cylinder_pose(cyl: &Cylinder) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::from(cyl.center.coords),
-        crate::world::y_onto(&cyl.axis),
+        crate::geometry::y_onto(&cyl.axis),
     )
 }
 

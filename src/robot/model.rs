@@ -10,12 +10,35 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
-use rapier3d::geometry::{MeshConverter, SharedShape};
-use rapier3d::math::Pose;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
+use parry3d::math::Pose;
+use parry3d::shape::SharedShape;
 
-use crate::error::{HarnessError, Result};
-use crate::scene::RobotConfig;
+use crate::error::Result;
+use crate::robot::urdf::{read_urdf, urdf_err};
+use serde::{Deserialize, Serialize};
+
+/// The robot description: which URDF, which joints move, where the TCP is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// URDF path, relative to the scene file's folder.
+    pub urdf: PathBuf,
+    /// Arm joint names in chain order (the IK variables).
+    pub arm_joints: Vec<String>,
+    /// The two finger joints; the second mirrors the first (the URDF `mimic`).
+    pub finger_joints: Vec<String>,
+    /// The links whose colliders are the fingers, in the same order as `finger_joints`.
+    pub finger_links: Vec<String>,
+    /// The link the TCP is attached to.
+    pub tcp_link: String,
+    /// TCP offset in `tcp_link`'s frame, metres (e.g. [0, 0, 0.105] for the Panda hand).
+    #[serde(default)]
+    pub tcp_offset: [f64; 3],
+    /// Home configuration of the arm joints, radians.
+    pub home: Vec<f64>,
+    /// Open finger joint position, metres per finger.
+    pub finger_open: f64,
+}
 
 /// How a joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,95 +129,10 @@ pub struct RobotModel {
     pub finger_joint_names: [String; 2],
 }
 
-fn urdf_err(file: &Path, message: impl Into<String>) -> HarnessError {
-    HarnessError::Urdf {
-        file: file.to_path_buf(),
-        message: message.into(),
-    }
-}
-
 fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
     // URDF rpy is fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
     let rot = UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
     Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), rot)
-}
-
-/// Resolves a mesh URI against the URDF's folder: `package://pkg/rest` tries
-/// `<dir>/pkg/rest`, `<dir>/rest` and `<dir>/../pkg/rest`; `file://` and relative paths
-/// are taken as paths. Returns the first existing file or the list of places tried.
-pub fn resolve_mesh(uri: &str, urdf_dir: &Path) -> std::result::Result<PathBuf, Vec<PathBuf>> {
-    let mut tried = Vec::new();
-    let candidates: Vec<PathBuf> = if let Some(rest) = uri.strip_prefix("package://") {
-        let mut v = vec![urdf_dir.join(rest)];
-        if let Some((_, tail)) = rest.split_once('/') {
-            v.push(urdf_dir.join(tail));
-        }
-        v.push(urdf_dir.join("..").join(rest));
-        v
-    } else if let Some(rest) = uri.strip_prefix("file://") {
-        vec![PathBuf::from(rest)]
-    } else {
-        vec![urdf_dir.join(uri)]
-    };
-    for c in candidates {
-        if c.is_file() {
-            return Ok(c);
-        }
-        tried.push(c);
-    }
-    Err(tried)
-}
-
-/// Reads and parses a URDF file, resolving every mesh URI (a missing mesh is an error).
-pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading URDF", e))?;
-    parse_urdf(&text, path)
-}
-
-/// Parses URDF text as if read from `path` (mesh URIs resolve against its folder).
-pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
-    let mut robot = urdf_rs::read_from_string(text).map_err(|e| {
-        urdf_err(
-            path,
-            format!("malformed URDF: {}", one_line(&e.to_string())),
-        )
-    })?;
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let dir = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
-    for link in &mut robot.links {
-        let name = link.name.clone();
-        let geoms = link
-            .collision
-            .iter_mut()
-            .map(|c| &mut c.geometry)
-            .chain(link.visual.iter_mut().map(|v| &mut v.geometry));
-        for g in geoms {
-            if let urdf_rs::Geometry::Mesh { filename, .. } = g {
-                match resolve_mesh(filename, &dir) {
-                    Ok(p) => *filename = p.to_string_lossy().into_owned(),
-                    Err(tried) => {
-                        return Err(urdf_err(
-                            path,
-                            format!(
-                                "link `{name}`: mesh `{filename}` not found (tried {})",
-                                tried
-                                    .iter()
-                                    .map(|p| p.display().to_string())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        ))
-                    }
-                }
-            }
-        }
-    }
-    Ok(robot)
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 impl RobotModel {
@@ -624,20 +562,10 @@ impl RobotModel {
     }
 }
 
-/// Collision shapes per URDF link (URDF order), built by rapier3d-urdf so that the
-/// clearance checks and the physics world use identical geometry. Meshes become convex hulls.
+/// Collision shapes per URDF link (URDF order); a link whose collision geometry produced no
+/// shape is an error.
 fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, SharedShape)>>> {
-    let options = loader_options();
-    let robot = UrdfRobot::from_robot(urdf, options, Path::new("/"));
-    let mut out = vec![Vec::new(); urdf.links.len()];
-    for link in &robot.links {
-        let shapes = link
-            .colliders
-            .iter()
-            .map(|c| (*c.collider.position(), c.collider.shared_shape().clone()))
-            .collect::<Vec<_>>();
-        out[link.urdf_link_index] = shapes;
-    }
+    let out = crate::geometry::urdf_link_shapes(urdf);
     for (i, l) in urdf.links.iter().enumerate() {
         if !l.collision.is_empty() && out[i].is_empty() {
             return Err(urdf_err(
@@ -650,15 +578,4 @@ fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, Shar
         }
     }
     Ok(out)
-}
-
-/// The rapier3d-urdf options the harness uses for both the clearance checks and the world:
-/// fixed root, no squeezing of links (link indices stay URDF indices), convex-hull meshes.
-pub fn loader_options() -> UrdfLoaderOptions {
-    UrdfLoaderOptions {
-        make_roots_fixed: true,
-        squeeze_empty_fixed_links: false,
-        mesh_converter: Some(MeshConverter::ConvexHull),
-        ..Default::default()
-    }
 }

@@ -16,9 +16,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
-use crate::report::{write_json_atomic, Summary, Tally, VERSION};
+use crate::run::record::{Mode, TrialRecord};
+use crate::run::summary::{write_json_atomic, Summary, Tally, VERSION};
+use crate::run::trial::TrialContext;
 use crate::scene::LoadedScene;
-use crate::trial::{Mode, TrialContext, TrialRecord};
 
 /// A shard `index/count` (0-based index): trials `[index·T/count, (index+1)·T/count)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,10 +129,10 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
 pub fn csv_header() -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     // Serialize a dummy record only to get the header from the struct's field names.
-    let mut rec = crate::trial::base_record(
+    let mut rec = crate::run::record::base_record(
         0,
         0,
-        &crate::sampling::Cylinder {
+        &crate::grasp::sampling::Cylinder {
             center: nalgebra::Point3::origin(),
             axis: nalgebra::Vector3::z_axis(),
             radius: 0.0,
@@ -139,7 +140,7 @@ pub fn csv_header() -> Vec<u8> {
             mass: 0.0,
             held: false,
         },
-        &crate::trial::SweepResult {
+        &crate::grasp::sweep::SweepResult {
             accepted: None,
             tried: 0,
             rejections: [0; 5],

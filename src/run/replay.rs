@@ -6,12 +6,13 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
-use crate::dynamics::StepSample;
 use crate::error::{HarnessError, Result};
-use crate::robot::RobotModel;
-use crate::runner::{csv_rows, read_rows, RunSettings};
+use crate::robot::model::RobotModel;
+use crate::run::record::Mode;
+use crate::run::runner::{csv_rows, read_rows, RunSettings};
+use crate::run::trial::TrialContext;
 use crate::scene;
-use crate::trial::{Mode, TrialContext};
+use crate::sim::simulate::StepSample;
 
 /// The account of a replayed trial.
 pub struct Replay {
@@ -37,7 +38,7 @@ pub fn context_of(settings: &RunSettings) -> Result<TrialContext> {
     let robot = RobotModel::load(&urdf_path, &loaded.scene.robot)?;
     let dynamics = match settings.mode {
         Mode::Kinematic => None,
-        Mode::Dynamic => Some(crate::dynamic_trial::DynamicsContext::new(
+        Mode::Dynamic => Some(crate::run::trial::DynamicsContext::new(
             &robot,
             &loaded.scene,
         )?),

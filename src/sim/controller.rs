@@ -3,8 +3,9 @@
 
 use rapier3d::prelude::{JointAxis, PhysicsWorld};
 
-use crate::dynamics::{MotionPlan, PhaseDurations, PhysicsSettings};
-use crate::world::ArmHandles;
+use crate::sim::motion::{MotionConfig, MotionPlan};
+use crate::sim::settings::PhysicsSettings;
+use crate::sim::world::ArmHandles;
 
 /// The phases of one trial, in order.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -34,7 +35,7 @@ impl Phase {
     }
 
     /// The duration of this phase.
-    pub fn duration(self, dur: &PhaseDurations) -> f64 {
+    pub fn duration(self, dur: &MotionConfig) -> f64 {
         match self {
             Phase::Pregrasp => dur.pregrasp,
             Phase::Approach => dur.approach,
@@ -99,13 +100,13 @@ pub fn waypoints(wps: &[Vec<f64>], t: f64, duration: f64, out: &mut JointRef) {
 /// Arm and finger targets for the phase at time `t` since the phase began.
 pub struct Controller<'a> {
     plan: &'a MotionPlan,
-    dur: &'a PhaseDurations,
+    dur: &'a MotionConfig,
     finger_speed: f64,
 }
 
 impl<'a> Controller<'a> {
     /// A controller for this plan.
-    pub fn new(plan: &'a MotionPlan, dur: &'a PhaseDurations, phys: &PhysicsSettings) -> Self {
+    pub fn new(plan: &'a MotionPlan, dur: &'a MotionConfig, phys: &PhysicsSettings) -> Self {
         Controller {
             plan,
             dur,

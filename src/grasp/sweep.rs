@@ -1,0 +1,96 @@
+//! The candidate sweep of one trial (SPEC §2.2–2.3): the seed's candidates in order, each
+//! solved by IK and checked for clearance, until one is accepted.
+
+use nalgebra::Isometry3;
+
+use crate::grasp::acceptance::{AcceptanceConfig, Checker, Obstacles, Rejection};
+use crate::grasp::sampling::{Cylinder, TableConfig, TrialRng};
+use crate::grasp::seed::{self, GraspCandidate, SweepParams};
+use crate::robot::ik::{self, IkFailureKind, IkParams, IkSolution};
+use crate::robot::model::RobotModel;
+
+/// The scene sections a sweep reads.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepConfig<'a> {
+    /// The seed's candidates (eqs. 9–10).
+    pub sweep: &'a SweepParams,
+    /// The IK solver.
+    pub ik: &'a IkParams,
+    /// Clearance acceptance.
+    pub acceptance: &'a AcceptanceConfig,
+    /// The table, an obstacle.
+    pub table: &'a TableConfig,
+}
+
+/// The result of the candidate sweep.
+#[derive(Debug, Clone)]
+pub struct SweepResult {
+    /// The accepted candidate with its two IK solutions.
+    pub accepted: Option<(GraspCandidate, IkSolution, IkSolution)>,
+    /// Candidates tried.
+    pub tried: u32,
+    /// Rejections by reason, in [`Rejection::ALL`] order.
+    pub rejections: [u32; 5],
+    /// Each rejected candidate's index and reason (for replay).
+    pub log: Vec<(usize, Rejection)>,
+}
+
+fn reject_of(kind: IkFailureKind) -> Rejection {
+    match kind {
+        IkFailureKind::NotConverged => Rejection::Ik,
+        IkFailureKind::Limits => Rejection::Limits,
+    }
+}
+
+/// SPEC §2.2–2.3: candidates in order, each solved for pre-grasp then grasp (warm-started)
+/// and checked for clearance at both; the first that passes is accepted.
+pub fn sweep(
+    robot: &RobotModel,
+    cfg: &SweepConfig,
+    cyl: &Cylinder,
+    rng: &mut TrialRng,
+) -> SweepResult {
+    let mut out = SweepResult {
+        accepted: None,
+        tried: 0,
+        rejections: [0; 5],
+        log: Vec::new(),
+    };
+    let cands = match seed::candidates(cyl.center, cyl.axis.into_inner(), cfg.sweep) {
+        Ok(c) => c,
+        Err(_) => return out,
+    };
+    let checker = Checker::new(robot, cfg.acceptance.margin, cfg.acceptance.self_collision);
+    let obs = Obstacles::new(cfg.table, cyl);
+    let open = robot.finger_open;
+    for cand in cands {
+        out.tried += 1;
+        let pre_target = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
+        let grasp_target = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
+        let verdict = (|| {
+            let pre = ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng)
+                .map_err(|f| reject_of(f.kind))?;
+            if let Some(r) = checker.check(&pre.q, open, &obs) {
+                return Err(r);
+            }
+            let grasp = ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng)
+                .map_err(|f| reject_of(f.kind))?;
+            if let Some(r) = checker.check(&grasp.q, open, &obs) {
+                return Err(r);
+            }
+            Ok((pre, grasp))
+        })();
+        match verdict {
+            Ok((pre, grasp)) => {
+                out.accepted = Some((cand, pre, grasp));
+                return out;
+            }
+            Err(r) => {
+                let i = Rejection::ALL.iter().position(|x| *x == r).expect("listed");
+                out.rejections[i] += 1;
+                out.log.push((cand.index, r));
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,9 @@
+//! Trials and runs: the CSV record, one trial end to end, the parallel runner with its
+//! ordered output, summaries, shards and replay.
+
+pub mod record;
+pub mod replay;
+pub mod runner;
+pub mod shards;
+pub mod summary;
+pub mod trial;

@@ -1,0 +1,159 @@
+//! The joint-space motion of a grasp (SPEC §2.4): the phase durations, and the plan of an
+//! accepted candidate as IK waypoints along straight TCP lines.
+
+use nalgebra::{Isometry3, Translation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::grasp::sampling::Cylinder;
+use crate::grasp::seed::GraspCandidate;
+use crate::robot::ik::{self, IkParams, IkSolution};
+use crate::robot::model::RobotModel;
+
+/// Motion phases (SPEC §2.4), seconds, and the lift height.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionConfig {
+    /// Home → pre-grasp, joint space, seconds.
+    pub pregrasp: f64,
+    /// Pre-grasp → grasp along ee_z, straight TCP line, seconds.
+    pub approach: f64,
+    /// Fingers close, force-limited, seconds.
+    pub close: f64,
+    /// Lift TCP in world z, seconds.
+    pub lift: f64,
+    /// Hold, seconds.
+    pub hold: f64,
+    /// Lift height, metres.
+    pub lift_height: f64,
+    /// Joint waypoints (IK solves) along each straight TCP line.
+    pub line_waypoints: usize,
+}
+
+/// The joint-space motion of one trial, computed by the caller's IK.
+#[derive(Clone, Debug)]
+pub struct MotionPlan {
+    /// Home configuration (one value per arm joint).
+    pub home: Vec<f64>,
+    /// Open finger position (m, each finger), 0.04 for the Panda.
+    pub finger_open: f64,
+    /// IK solution at the pre-grasp pose.
+    pub pregrasp: Vec<f64>,
+    /// Joint waypoints equally spaced in time over the approach; first = pre-grasp, last = grasp.
+    pub approach: Vec<Vec<f64>>,
+    /// Joint waypoints equally spaced in time over the lift; first = grasp, last = lifted.
+    pub lift: Vec<Vec<f64>>,
+    /// The pre-grasp TCP pose, target of the reach check.
+    pub pregrasp_tcp: Isometry3<f64>,
+}
+
+/// Min-jerk time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: zero velocity and acceleration at both
+/// ends of a straight-line move.
+pub fn min_jerk(tau: f64) -> f64 {
+    let t = tau.clamp(0.0, 1.0);
+    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+}
+
+/// Joint waypoints for a straight TCP line from `from` to `to` (same orientation), equally
+/// spaced in time with min-jerk spacing along the line, each IK solve warm-started from the
+/// previous one. The first waypoint is `q_from`, the last `q_to` when given. A waypoint that
+/// does not solve is interpolated in joint space between its neighbours' solutions.
+pub fn line_waypoints(
+    robot: &RobotModel,
+    n: usize,
+    ik: &IkParams,
+    from: &Isometry3<f64>,
+    to: &Isometry3<f64>,
+    q_from: &[f64],
+    q_to: Option<&[f64]>,
+) -> Vec<Vec<f64>> {
+    let mut out: Vec<Option<Vec<f64>>> = Vec::with_capacity(n);
+    out.push(Some(q_from.to_vec()));
+    let mut prev = q_from.to_vec();
+    for i in 1..n {
+        if i == n - 1 {
+            if let Some(q) = q_to {
+                out.push(Some(q.to_vec()));
+                break;
+            }
+        }
+        let s = min_jerk(i as f64 / (n - 1) as f64);
+        let p = from.translation.vector.lerp(&to.translation.vector, s);
+        let target =
+            Isometry3::from_parts(Translation3::from(p), from.rotation.slerp(&to.rotation, s));
+        match ik::solve_warm(robot, &target, &prev, ik) {
+            Ok(sol) => {
+                prev = sol.q.clone();
+                out.push(Some(sol.q));
+            }
+            Err(_) => out.push(None),
+        }
+    }
+    // Fill unsolved waypoints by joint interpolation between solved neighbours.
+    let solved: Vec<usize> = (0..out.len()).filter(|&i| out[i].is_some()).collect();
+    let mut filled = Vec::with_capacity(out.len());
+    for i in 0..out.len() {
+        if let Some(q) = &out[i] {
+            filled.push(q.clone());
+            continue;
+        }
+        let lo = *solved
+            .iter()
+            .rev()
+            .find(|&&k| k < i)
+            .expect("first is solved");
+        let hi = solved.iter().find(|&&k| k > i).copied();
+        let a = out[lo].as_ref().expect("solved");
+        let q = match hi {
+            Some(hi) => {
+                let b = out[hi].as_ref().expect("solved");
+                let t = (i - lo) as f64 / (hi - lo) as f64;
+                a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect()
+            }
+            None => a.clone(),
+        };
+        filled.push(q);
+    }
+    filled
+}
+
+/// The motion plan of an accepted candidate: home → pre-grasp → straight approach to the
+/// grasp → straight lift by `motion.lift_height` in world z.
+pub fn plan(
+    robot: &RobotModel,
+    motion: &MotionConfig,
+    ik: &IkParams,
+    cand: &GraspCandidate,
+    cyl: &Cylinder,
+    pre: &IkSolution,
+    grasp: &IkSolution,
+) -> MotionPlan {
+    let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
+    let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
+    let approach = line_waypoints(
+        robot,
+        motion.line_waypoints,
+        ik,
+        &pre_tcp,
+        &grasp_tcp,
+        &pre.q,
+        Some(&grasp.q),
+    );
+    let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
+    let lift = line_waypoints(
+        robot,
+        motion.line_waypoints,
+        ik,
+        &grasp_tcp,
+        &lift_tcp,
+        &grasp.q,
+        None,
+    );
+    MotionPlan {
+        home: robot.home.clone(),
+        finger_open: robot.finger_open,
+        pregrasp: pre.q.clone(),
+        approach,
+        lift,
+        pregrasp_tcp: pre_tcp,
+    }
+}

@@ -1,0 +1,232 @@
+//! Physics settings of dynamic trials (the scene's `[physics]` section) and their checks.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionModelSetting {
+    /// One Coulomb cone per contact point.
+    Coulomb,
+    /// Rapier's default since 0.29: one friction constraint per manifold plus a twist constraint.
+    Simplified,
+}
+
+/// How two colliders' friction coefficients combine.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionCombine {
+    /// (a + b) / 2 (Rapier's default).
+    Average,
+    /// min(a, b).
+    Min,
+    /// a · b.
+    Multiply,
+    /// max(a, b).
+    Max,
+    /// √(a · b).
+    GeometricMean,
+}
+
+/// Everything tunable in the physics of a trial (the scene's `[physics]` section).
+///
+/// The table geometry and the cylinder/table friction are not part of the section: they
+/// are filled from the scene's `[table]` and `[cylinder]` sections.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsSettings {
+    /// Time step (s). 1/240: the motors and contacts below were tuned at this rate.
+    pub dt: f64,
+    /// Gravity magnitude (m/s², along −z). Acts on the cylinder only: arm links are compensated.
+    pub gravity: f64,
+    /// Rapier solver iterations (substeps) per step. 1: with 4 PGS iterations it gave the
+    /// same outcomes as Rapier's default 4 × 1 on 400 default trials at half the cost.
+    pub solver_iterations: usize,
+    /// Rapier internal PGS iterations per solver iteration. 4 (Rapier's default is 1;
+    /// 1 × 1 dropped 111 of 319 grasps).
+    pub internal_pgs_iterations: usize,
+    /// Rapier CCD substeps; 0 switches CCD off. 0: nothing in a grasp is fast enough to tunnel,
+    /// and Rapier's automatic CCD of "fast" arm links cost a quarter of each step.
+    pub ccd_substeps: usize,
+    /// Rapier contact recycling. false: with it on, contacts go stale and grasps miss.
+    pub contact_recycling: bool,
+    /// Friction model. coulomb: one cone per contact point (multibody contacts use it anyway).
+    pub friction_model: FrictionModelSetting,
+    /// How friction coefficients of a collider pair combine. average (Rapier's default).
+    pub friction_combine: FrictionCombine,
+    /// Friction coefficient of the cylinder (1). 0.9 (SPEC §1).
+    #[serde(skip)]
+    pub cylinder_friction: f64,
+    /// Friction coefficient of the finger colliders (1). 0.9 (SPEC §1).
+    pub finger_friction: f64,
+    /// Friction coefficient of the other arm colliders (1). 0.9, like the fingers.
+    pub arm_friction: f64,
+    /// Friction coefficient of the table (1). 0.9 (SPEC §1).
+    #[serde(skip)]
+    pub table_friction: f64,
+    /// Table size along x and y (m). 1.6 × 1.6 (SPEC §1).
+    #[serde(skip)]
+    pub table_size: [f64; 2],
+    /// Table thickness (m); its top face is at z = 0. 0.05.
+    #[serde(skip)]
+    pub table_thickness: f64,
+    /// Table centre in x, y (m). (0.5, 0): under the placement region ρ ∈ [0.35, 0.65].
+    #[serde(skip)]
+    pub table_center: [f64; 2],
+    /// Contact spring natural frequency (Hz), all contacts. 100: stiffer than Rapier's 30, so
+    /// fingers sink 0.3 mm at 20 N (0.8 mm at 60 Hz, about 2 mm at 30 Hz).
+    pub contact_natural_frequency: f64,
+    /// Contact spring damping ratio (1). 1: critically damped (Rapier's 10 is for piles).
+    pub contact_damping_ratio: f64,
+    /// Cylinder collider: 0 = Rapier's exact cylinder; n ≥ 3 = convex n-sided prism with
+    /// circumradius = radius, a face towards −z. Default 0: an upright 32-gon prism creeps
+    /// 1–11 mm on the table untouched, the exact cylinder stays within 0.04 mm. Lying scenes
+    /// use 32: Rapier 0.36 makes an exact lying cylinder roll off by itself (2.6 cm in 1 s),
+    /// a prism rests on a face (< 0.05 mm in 1 s); its inscribed radius is 0.5 % smaller.
+    pub cylinder_prism_sides: usize,
+    /// Cylinder angular damping (1/s). Rapier has no rolling friction: this keeps a lying
+    /// cylinder from rolling away on solver noise.
+    pub cylinder_angular_damping: f64,
+    /// Cylinder linear damping (1/s). 0: the cylinder should fall and slide freely.
+    pub cylinder_linear_damping: f64,
+    /// Arm joint motor stiffness (1/s², acceleration-based). 1e5: sub-mm tracking.
+    pub arm_kp: f64,
+    /// Arm joint motor damping (1/s, acceleration-based). 2√kp ≈ 632: critically damped.
+    pub arm_kd: f64,
+    /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque (1). 1.
+    pub arm_effort_scale: f64,
+    /// Finger motor stiffness (1/s², acceleration-based). 1e4.
+    pub finger_kp: f64,
+    /// Finger motor damping (1/s, acceleration-based). 200 (2√kp).
+    pub finger_kd: f64,
+    /// Max force of each finger motor = grip force per finger when squeezing (N). 20: the
+    /// Panda URDF effort limit.
+    pub finger_max_force: f64,
+    /// Finger closing speed of the target (m/s). 0.1: the Panda gripper's speed class; fast
+    /// enough to close 4 cm in 0.4 s, slow enough not to bat the cylinder.
+    pub finger_speed: f64,
+    /// Runaway bound on any checked body's linear speed (m/s). 20: nothing in a grasp moves faster.
+    pub max_body_speed: f64,
+    /// Runaway bound on any checked body's angular speed (rad/s). 200.
+    pub max_body_angular_speed: f64,
+    /// Runaway bound on the distance of any checked body from the origin (m). 5.
+    pub world_radius: f64,
+}
+
+impl Default for PhysicsSettings {
+    fn default() -> Self {
+        PhysicsSettings {
+            dt: 1.0 / 240.0,
+            gravity: 9.81,
+            solver_iterations: 1,
+            internal_pgs_iterations: 4,
+            ccd_substeps: 0,
+            contact_recycling: false,
+            friction_model: FrictionModelSetting::Coulomb,
+            friction_combine: FrictionCombine::Average,
+            cylinder_friction: 0.9,
+            finger_friction: 0.9,
+            arm_friction: 0.9,
+            table_friction: 0.9,
+            table_size: [1.6, 1.6],
+            table_thickness: 0.05,
+            table_center: [0.5, 0.0],
+            contact_natural_frequency: 100.0,
+            contact_damping_ratio: 1.0,
+            cylinder_prism_sides: 0,
+            cylinder_angular_damping: 1.0,
+            cylinder_linear_damping: 0.0,
+            arm_kp: 1.0e5,
+            arm_kd: 632.0,
+            arm_effort_scale: 1.0,
+            finger_kp: 1.0e4,
+            finger_kd: 200.0,
+            finger_max_force: 20.0,
+            finger_speed: 0.1,
+            max_body_speed: 20.0,
+            max_body_angular_speed: 200.0,
+            world_radius: 5.0,
+        }
+    }
+}
+
+impl PhysicsSettings {
+    /// Checks every field; the error names the first bad field and what was expected.
+    pub fn validate(&self) -> Result<(), String> {
+        fn pos(name: &str, v: f64) -> Result<(), String> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!(
+                    "physics.{name} = {v}: expected a finite number > 0"
+                ))
+            }
+        }
+        fn nonneg(name: &str, v: f64) -> Result<(), String> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!(
+                    "physics.{name} = {v}: expected a finite number >= 0"
+                ))
+            }
+        }
+        pos("dt", self.dt)?;
+        if self.dt > 0.05 {
+            return Err(format!("physics.dt = {}: expected at most 0.05 s", self.dt));
+        }
+        nonneg("gravity", self.gravity)?;
+        if !(1..=100).contains(&self.solver_iterations) {
+            return Err(format!(
+                "physics.solver_iterations = {}: expected 1..=100",
+                self.solver_iterations
+            ));
+        }
+        if !(1..=100).contains(&self.internal_pgs_iterations) {
+            return Err(format!(
+                "physics.internal_pgs_iterations = {}: expected 1..=100",
+                self.internal_pgs_iterations
+            ));
+        }
+        if self.ccd_substeps > 100 {
+            return Err(format!(
+                "physics.ccd_substeps = {}: expected 0..=100",
+                self.ccd_substeps
+            ));
+        }
+        nonneg("cylinder_friction", self.cylinder_friction)?;
+        nonneg("finger_friction", self.finger_friction)?;
+        nonneg("arm_friction", self.arm_friction)?;
+        nonneg("table_friction", self.table_friction)?;
+        pos("table_size[0]", self.table_size[0])?;
+        pos("table_size[1]", self.table_size[1])?;
+        pos("table_thickness", self.table_thickness)?;
+        for (i, c) in self.table_center.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(format!(
+                    "physics.table_center[{i}] = {c}: expected a finite number"
+                ));
+            }
+        }
+        pos("contact_natural_frequency", self.contact_natural_frequency)?;
+        nonneg("contact_damping_ratio", self.contact_damping_ratio)?;
+        if matches!(self.cylinder_prism_sides, 1 | 2) || self.cylinder_prism_sides > 256 {
+            return Err(format!(
+                "physics.cylinder_prism_sides = {}: expected 0 (exact) or 3..=256",
+                self.cylinder_prism_sides
+            ));
+        }
+        nonneg("cylinder_angular_damping", self.cylinder_angular_damping)?;
+        nonneg("cylinder_linear_damping", self.cylinder_linear_damping)?;
+        pos("arm_kp", self.arm_kp)?;
+        nonneg("arm_kd", self.arm_kd)?;
+        pos("arm_effort_scale", self.arm_effort_scale)?;
+        pos("finger_kp", self.finger_kp)?;
+        nonneg("finger_kd", self.finger_kd)?;
+        pos("finger_max_force", self.finger_max_force)?;
+        pos("finger_speed", self.finger_speed)?;
+        pos("max_body_speed", self.max_body_speed)?;
+        pos("max_body_angular_speed", self.max_body_angular_speed)?;
+        pos("world_radius", self.world_radius)?;
+        Ok(())
+    }
+}
