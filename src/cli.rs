@@ -1,4 +1,7 @@
 //! Command-line arguments (clap) → validated configurations, and the subcommands.
+// The `///` docs of the argument structs are clap's `--help` text, where `<scene>` and the
+// like are placeholders a user reads, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
 
 use std::path::{Path, PathBuf};
 

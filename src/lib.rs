@@ -10,7 +10,7 @@
 //! nalgebra ↔ glam border in [`geometry`]) → one [`outcome::Outcome`] in a
 //! [`run::record::TrialRecord`] ([`run::trial`]) → ordered, interrupt-safe CSV rows and a
 //! summary ([`run::runner`]) → statistics, the regression gate and the HTML report
-//! ([`analysis`]). [`cli`] turns arguments into these calls.
+//! (`analysis`). [`cli`] turns arguments into these calls.
 
 pub mod cli;
 pub mod error;

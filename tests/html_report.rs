@@ -464,6 +464,12 @@ fn bad_runs_exit_2_with_one_line() {
 fn page_renders_in_headless_chromium() {
     let chromium = Path::new("/usr/bin/chromium");
     if !chromium.exists() {
+        // CI (.ci/run installs the Debian package `chromium`) must render the page.
+        if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+            panic!(
+                "/usr/bin/chromium is missing and CI=true requires it (apt-get install chromium)"
+            );
+        }
         eprintln!("SKIPPED: /usr/bin/chromium not found; the page is not rendered");
         return;
     }

@@ -1,4 +1,4 @@
-//! One trial end to end: sample → candidate sweep (IK + clearance) → [dynamics] → a
+//! One trial end to end: sample → candidate sweep (IK + clearance) → physics ([`crate::sim`]) → a
 //! [`TrialRecord`] with exactly one [`Outcome`].
 
 use crate::error::{HarnessError, Result};
