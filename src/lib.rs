@@ -23,3 +23,4 @@ pub mod robot;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod validate;

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{one_line, HarnessError, Result};
 use crate::grasp::acceptance::AcceptanceConfig;
-use crate::grasp::sampling::{CylinderConfig, Placement, TableConfig};
+use crate::grasp::sampling::{CylinderConfig, TableConfig};
 use crate::grasp::seed::SweepParams;
 use crate::grasp::sweep::SweepConfig;
 use crate::robot::ik::IkParams;
@@ -17,6 +17,7 @@ use crate::robot::model::RobotConfig;
 use crate::sim::motion::MotionConfig;
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::Thresholds;
+use crate::validate::{finite, non_negative, positive};
 
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
@@ -241,30 +242,6 @@ fn coerce(existing: &toml::Value, new: toml::Value) -> std::result::Result<toml:
     }
 }
 
-fn finite(field: &str, v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be a finite number, got {v}"))
-    }
-}
-
-fn positive(field: &str, v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be a finite number > 0, got {v}"))
-    }
-}
-
-fn non_negative(field: &str, v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be a finite number >= 0, got {v}"))
-    }
-}
-
 /// Copies the table geometry and the cylinder/table friction into the physics settings, so
 /// that each number lives in one place of the scene file.
 pub fn sync_physics(s: &mut Scene) {
@@ -303,19 +280,16 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
             r.finger_links.len()
         ));
     }
+    unique_names(&r.arm_joints, &r.finger_joints, &r.finger_links)?;
     for (i, v) in r.tcp_offset.iter().enumerate() {
         finite(&format!("robot.tcp_offset[{i}]"), *v)?;
     }
     positive("robot.finger_open", r.finger_open)?;
 
     let c = &s.cylinder;
-    c.radius.check("cylinder.radius", Some(0.0))?;
-    c.height.check("cylinder.height", Some(0.0))?;
-    c.mass.check("cylinder.mass", Some(0.0))?;
-    c.distance.check("cylinder.distance", None)?;
-    c.bearing_deg.check("cylinder.bearing_deg", None)?;
-    non_negative("cylinder.distance.min", c.distance.min)?;
-    non_negative("cylinder.friction", c.friction)?;
+    c.validate()?;
+    s.table.validate()?;
+    crate::grasp::sampling::check_on_table(c, &s.table)?;
     let opening = 2.0 * r.finger_open;
     if 2.0 * c.radius.max >= opening {
         return Err(format!(
@@ -325,30 +299,6 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
             opening
         ));
     }
-    match c.placement {
-        Placement::Lying => {
-            let y = c
-                .yaw_deg
-                .as_ref()
-                .ok_or("cylinder.yaw_deg: required for placement = \"lying\"")?;
-            y.check("cylinder.yaw_deg", None)?;
-        }
-        Placement::FreeAxis => {
-            let z =
-                c.z.as_ref()
-                    .ok_or("cylinder.z: required for placement = \"free-axis\"")?;
-            z.check("cylinder.z", None)?;
-        }
-        Placement::Upright => {}
-    }
-
-    let t = &s.table;
-    positive("table.size[0]", t.size[0])?;
-    positive("table.size[1]", t.size[1])?;
-    finite("table.center[0]", t.center[0])?;
-    finite("table.center[1]", t.center[1])?;
-    positive("table.thickness", t.thickness)?;
-    non_negative("table.friction", t.friction)?;
 
     let sw = &s.sweep;
     positive("sweep.standoff", sw.standoff)?;
@@ -391,5 +341,33 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
             format!("physics.{m}")
         }
     })?;
+    Ok(())
+}
+
+/// No joint named twice (among the arm and finger joints) and two distinct finger links:
+/// a repeated name would make the fingers one body and every grasp `no_candidate`.
+fn unique_names(
+    arm: &[String],
+    fingers: &[String],
+    links: &[String],
+) -> std::result::Result<(), String> {
+    let mut seen = std::collections::HashSet::new();
+    for (field, name) in arm
+        .iter()
+        .map(|n| ("robot.arm_joints", n))
+        .chain(fingers.iter().map(|n| ("robot.finger_joints", n)))
+    {
+        if !seen.insert(name.as_str()) {
+            return Err(format!(
+                "{field}: joint `{name}` is named twice in robot.arm_joints / robot.finger_joints"
+            ));
+        }
+    }
+    if links[0] == links[1] {
+        return Err(format!(
+            "robot.finger_links: both fingers name link `{}`; name the two finger links",
+            links[0]
+        ));
+    }
     Ok(())
 }

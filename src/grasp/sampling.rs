@@ -9,6 +9,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::validate::{finite, non_negative, positive};
+
 /// A closed interval `[min, max]` sampled uniformly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -96,6 +98,130 @@ pub struct TableConfig {
     pub thickness: f64,
     /// Coulomb friction coefficient.
     pub friction: f64,
+}
+
+impl CylinderConfig {
+    /// Checks the ranges and the fields the placement needs; messages name `cylinder.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        self.radius.check("cylinder.radius", Some(0.0))?;
+        self.height.check("cylinder.height", Some(0.0))?;
+        self.mass.check("cylinder.mass", Some(0.0))?;
+        self.distance.check("cylinder.distance", None)?;
+        self.bearing_deg.check("cylinder.bearing_deg", None)?;
+        non_negative("cylinder.distance.min", self.distance.min)?;
+        non_negative("cylinder.friction", self.friction)?;
+        match self.placement {
+            Placement::Lying => {
+                let y = self
+                    .yaw_deg
+                    .as_ref()
+                    .ok_or("cylinder.yaw_deg: required for placement = \"lying\"")?;
+                y.check("cylinder.yaw_deg", None)?;
+            }
+            Placement::FreeAxis => {
+                let z = self
+                    .z
+                    .as_ref()
+                    .ok_or("cylinder.z: required for placement = \"free-axis\"")?;
+                z.check("cylinder.z", None)?;
+            }
+            Placement::Upright => {}
+        }
+        if self.placement == Placement::FreeAxis && !self.held {
+            return Err("cylinder.held: a free-axis cylinder floats above the table and would fall; set held = true".into());
+        }
+        Ok(())
+    }
+
+    /// The farthest a sampled cylinder reaches horizontally from its centroid (m): its
+    /// radius when upright, half its diagonal otherwise.
+    fn footprint_reach(&self) -> f64 {
+        match self.placement {
+            Placement::Upright => self.radius.max,
+            Placement::Lying | Placement::FreeAxis => {
+                (0.5 * self.height.max).hypot(self.radius.max)
+            }
+        }
+    }
+}
+
+impl TableConfig {
+    /// Checks sizes and coefficients; messages name `table.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        positive("table.size[0]", self.size[0])?;
+        positive("table.size[1]", self.size[1])?;
+        finite("table.center[0]", self.center[0])?;
+        finite("table.center[1]", self.center[1])?;
+        positive("table.thickness", self.thickness)?;
+        non_negative("table.friction", self.friction)?;
+        Ok(())
+    }
+}
+
+/// The extreme x and y of the placement region (distance × bearing, an annular sector
+/// around the base): `[min x, max x, min y, max y]`. They are reached at the sector's
+/// corners or where an arc crosses an axis direction.
+fn region_extent(c: &CylinderConfig) -> [f64; 4] {
+    let (b0, b1) = (c.bearing_deg.min, c.bearing_deg.max);
+    let mut angles = vec![b0, b1];
+    if b1 - b0 >= 360.0 {
+        angles.extend([0.0, 90.0, 180.0, 270.0]);
+    } else {
+        let mut k = (b0 / 90.0).ceil();
+        while k * 90.0 <= b1 {
+            angles.push(k * 90.0);
+            k += 1.0;
+        }
+    }
+    let mut e = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for a in angles {
+        let (s, co) = a.to_radians().sin_cos();
+        for rho in [c.distance.min, c.distance.max] {
+            let (x, y) = (rho * co, rho * s);
+            e = [e[0].min(x), e[1].max(x), e[2].min(y), e[3].max(y)];
+        }
+    }
+    e
+}
+
+/// Every cylinder the config can sample lies on the table (and a held free-axis one above
+/// it): otherwise it would fall off, be reported `knocked`, or be "grasped" in mid-air.
+pub fn check_on_table(c: &CylinderConfig, t: &TableConfig) -> Result<(), String> {
+    let reach = c.footprint_reach();
+    let [x0, x1, y0, y1] = region_extent(c);
+    let (hx, hy) = (0.5 * t.size[0], 0.5 * t.size[1]);
+    let table = [
+        t.center[0] - hx,
+        t.center[0] + hx,
+        t.center[1] - hy,
+        t.center[1] + hy,
+    ];
+    let inside = x0 - reach >= table[0]
+        && x1 + reach <= table[1]
+        && y0 - reach >= table[2]
+        && y1 + reach <= table[3];
+    if !inside {
+        return Err(format!(
+            "cylinder.distance, cylinder.bearing_deg: cylinders reach x {:.3}..{:.3} m, y {:.3}..{:.3} m, \
+             beyond the table top (x {:.3}..{:.3} m, y {:.3}..{:.3} m from table.center and table.size)",
+            x0 - reach, x1 + reach, y0 - reach, y1 + reach, table[0], table[1], table[2], table[3]
+        ));
+    }
+    if let (Placement::FreeAxis, Some(z)) = (c.placement, c.z.as_ref()) {
+        let lowest = z.min - (0.5 * c.height.max).hypot(c.radius.max);
+        if lowest < 0.0 {
+            return Err(format!(
+                "cylinder.z.min: a free-axis cylinder at z = {} can reach down to z = {lowest:.3} m, into the table top (z = 0)",
+                z.min
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The RNG type of a trial (ChaCha8: portable, reproducible across platforms).

@@ -1,0 +1,91 @@
+//! Inputs that parse but would give numbers that mean nothing (cylinders off the table or
+//! in mid-air, fingers that are one body) are errors: exit 2 and one line naming the field.
+
+mod common;
+use common::*;
+
+fn run_with(scene_file: &str, sets: &[&str]) -> std::process::Output {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let path = scene(scene_file);
+    let mut args = vec![
+        "run",
+        "--mode",
+        "kinematic",
+        "--trials",
+        "2",
+        "--quiet",
+        "--scene",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    harness(&args)
+}
+
+#[test]
+fn table_moved_away_from_the_cylinders() {
+    let o = run_with("default.toml", &["table.center=[2.0, 0.0]"]);
+    assert_bad_input(
+        &o,
+        &["cylinder.distance", "beyond the table top", "table.center"],
+    );
+}
+
+#[test]
+fn placement_region_past_the_table_edge() {
+    let o = run_with("default.toml", &["cylinder.distance.max=0.9"]);
+    assert_bad_input(&o, &["cylinder.distance", "beyond the table top"]);
+}
+
+#[test]
+fn lying_cylinders_count_their_length_on_the_table() {
+    // Upright, radius 0.035 at y = 0.563 fits a 1.6 m table; lying, half a 0.18 m length
+    // more does not fit a 1.2 m one.
+    let ok = run_with("default.toml", &["table.size=[1.6, 1.2]"]);
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    let o = run_with("lying.toml", &["table.size=[1.6, 1.2]"]);
+    assert_bad_input(&o, &["beyond the table top"]);
+}
+
+#[test]
+fn free_axis_cylinder_that_is_not_held() {
+    let o = run_with("free-axis.toml", &["cylinder.held=false"]);
+    assert_bad_input(&o, &["cylinder.held", "set held = true"]);
+}
+
+#[test]
+fn free_axis_cylinder_reaching_into_the_table() {
+    let o = run_with("free-axis.toml", &["cylinder.z.min=0.05"]);
+    assert_bad_input(&o, &["cylinder.z.min", "into the table top"]);
+}
+
+#[test]
+fn the_same_finger_link_twice() {
+    let o = run_with(
+        "default.toml",
+        &[r#"robot.finger_links=["panda_leftfinger", "panda_leftfinger"]"#],
+    );
+    assert_bad_input(&o, &["robot.finger_links", "panda_leftfinger"]);
+}
+
+#[test]
+fn the_same_finger_joint_twice() {
+    let o = run_with(
+        "default.toml",
+        &[r#"robot.finger_joints=["panda_finger_joint1", "panda_finger_joint1"]"#],
+    );
+    assert_bad_input(&o, &["robot.finger_joints", "named twice"]);
+}
+
+#[test]
+fn an_arm_joint_that_is_also_a_finger_joint() {
+    let o = run_with(
+        "default.toml",
+        &[r#"robot.finger_joints=["panda_joint7", "panda_finger_joint2"]"#],
+    );
+    assert_bad_input(&o, &["robot.finger_joints", "panda_joint7", "named twice"]);
+}
