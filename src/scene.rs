@@ -300,18 +300,10 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
         ));
     }
 
-    let sw = &s.sweep;
-    positive("sweep.standoff", sw.standoff)?;
-    finite("sweep.angle_step_deg", sw.angle_step_deg)?;
-    if sw.radii.is_empty() {
-        return Err("sweep.radii: must list at least one radius (eq. 10)".into());
-    }
-    for (i, v) in sw.radii.iter().enumerate() {
-        positive(&format!("sweep.radii[{i}]"), *v)?;
-    }
+    s.sweep.validate()?;
 
     s.ik.validate()?;
-    non_negative("acceptance.margin", s.acceptance.margin)?;
+    s.acceptance.validate()?;
 
     let m = &s.motion;
     positive("motion.pregrasp", m.pregrasp)?;

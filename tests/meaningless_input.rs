@@ -1,5 +1,6 @@
 //! Inputs that parse but would give numbers that mean nothing (cylinders off the table or
-//! in mid-air, fingers that are one body) are errors: exit 2 and one line naming the field.
+//! in mid-air, fingers that are one body) or unbounded work (a count past its documented
+//! upper bound) are errors: exit 2 and one line naming the field.
 
 mod common;
 use common::*;
@@ -88,4 +89,10 @@ fn an_arm_joint_that_is_also_a_finger_joint() {
         &[r#"robot.finger_joints=["panda_joint7", "panda_finger_joint2"]"#],
     );
     assert_bad_input(&o, &["robot.finger_joints", "panda_joint7", "named twice"]);
+}
+
+#[test]
+fn sweep_counts_have_an_upper_bound() {
+    let o = run_with("default.toml", &["sweep.angle_count=10000000000"]);
+    assert_bad_input(&o, &["sweep.angle_count", "at most 1000"]);
 }

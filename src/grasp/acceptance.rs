@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::to_pose;
 use crate::grasp::sampling::{Cylinder, TableConfig};
 use crate::robot::model::{Drive, RobotModel};
+use crate::validate::non_negative;
 
 /// Candidate acceptance (SPEC §2.3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -20,6 +21,13 @@ pub struct AcceptanceConfig {
     pub margin: f64,
     /// Check every pair of non-adjacent arm links.
     pub self_collision: bool,
+}
+
+impl AcceptanceConfig {
+    /// Checks the margin; messages name `acceptance.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        non_negative("acceptance.margin", self.margin)
+    }
 }
 
 /// Why a candidate was rejected (the order is the order of the checks).

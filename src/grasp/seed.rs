@@ -8,6 +8,8 @@
 use nalgebra::{Matrix3, Point3, Rotation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::validate::{at_most, finite, positive};
+
 /// Why a grasp pose could not be computed. Never NaN output: degenerate input is this.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GraspMathError {
@@ -74,6 +76,38 @@ pub struct SweepParams {
     pub angle_count: usize,
     /// Radii r_i of eq. 10, metres, in order (default [0.30, 0.20, 0.35, 0.15, 0.40]).
     pub radii: Vec<f64>,
+}
+
+/// Most angle alternatives a scene may ask for (`sweep.angle_count`): every candidate costs
+/// up to two IK solves per trial, and 1000 is already a candidate every 0.36°.
+pub const MAX_ANGLE_COUNT: usize = 1000;
+/// Most radii a scene may list (`sweep.radii`).
+pub const MAX_RADII: usize = 100;
+
+impl SweepParams {
+    /// Checks the standoff, the angle step and the radii, and the documented bounds
+    /// [`MAX_ANGLE_COUNT`] and [`MAX_RADII`]; messages name `sweep.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        positive("sweep.standoff", self.standoff)?;
+        finite("sweep.angle_step_deg", self.angle_step_deg)?;
+        at_most(
+            "sweep.angle_count",
+            self.angle_count as u64,
+            MAX_ANGLE_COUNT as u64,
+        )?;
+        if self.radii.is_empty() {
+            return Err("sweep.radii: must list at least one radius (eq. 10)".into());
+        }
+        at_most(
+            "sweep.radii (count)",
+            self.radii.len() as u64,
+            MAX_RADII as u64,
+        )?;
+        for (i, v) in self.radii.iter().enumerate() {
+            positive(&format!("sweep.radii[{i}]"), *v)?;
+        }
+        Ok(())
+    }
 }
 
 impl Default for SweepParams {
