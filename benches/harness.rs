@@ -6,7 +6,6 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use grasp_harness::robot::ik::{self, IkParams};
-use grasp_harness::robot::model::RobotModel;
 use grasp_harness::run::record::Mode;
 use grasp_harness::run::trial::TrialContext;
 use grasp_harness::scene;
@@ -16,20 +15,7 @@ fn context(scene_file: &str, mode: Mode) -> TrialContext {
         .join("scenes")
         .join(scene_file);
     let s = scene::load(&path, &[]).expect("scene");
-    let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).expect("robot");
-    let dynamics = match mode {
-        Mode::Kinematic => None,
-        Mode::Dynamic => Some(
-            grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).expect("physics"),
-        ),
-    };
-    TrialContext {
-        scene: s.scene,
-        robot,
-        mode,
-        seed: 1,
-        dynamics,
-    }
+    TrialContext::new(&s, mode, 1).expect("trial context")
 }
 
 fn bench_ik(c: &mut Criterion) {
@@ -68,7 +54,7 @@ fn bench_dynamic(c: &mut Criterion) {
     let ctx = context("default.toml", Mode::Dynamic);
     // Trials 0..N of seed 1 that simulate (an accepted candidate), cycled.
     let simulated: Vec<u64> = (0..40)
-        .filter(|&k| ctx.run(k).sim_steps.is_some())
+        .filter(|&k| ctx.run(k).dynamic.sim_steps.is_some())
         .collect();
     let mut i = 0usize;
     let mut g = c.benchmark_group("dynamic");

@@ -33,7 +33,7 @@ fn main() {
         let res = simulate(
             &dynx.arm,
             &spec,
-            &dynx.physics,
+            &dynx.world_spec(),
             &dynx.motion,
             &plan,
             &dynx.thresholds,
@@ -41,8 +41,8 @@ fn main() {
         );
         println!(
             "cyl at ({x},{y}) r {r}: shift after 2.5 s {:.3} mm tilt {:.3} deg outcome {:?}",
-            res.cyl_shift_before_close.unwrap_or(f64::NAN) * 1000.0,
-            res.cyl_tilt_before_close_deg.unwrap_or(f64::NAN),
+            res.columns.cyl_shift_before_close.unwrap_or(f64::NAN) * 1000.0,
+            res.columns.cyl_tilt_before_close.unwrap_or(f64::NAN),
             res.outcome
         );
     }

@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Parser, Subcommand};
 
 use crate::error::{HarnessError, Result};
-use crate::robot::model::RobotModel;
 use crate::run::record::Mode;
 use crate::run::runner::{RunConfig, Shard};
 use crate::run::summary::read_json;
@@ -398,7 +397,7 @@ pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
     }
     let scene_path = a.scene.clone().unwrap_or_else(default_scene);
     let loaded = scene::load(&scene_path, &a.set)?;
-    let robot = RobotModel::load(&loaded.urdf_path(), &loaded.scene.robot)?;
+    let ctx = TrialContext::new(&loaded, a.mode, a.seed)?;
     let out = a.out.clone().unwrap_or_else(|| {
         let mut name = format!("{}-{}-{}", loaded.scene.name, a.seed, a.trials);
         if a.mode == Mode::Kinematic {
@@ -409,20 +408,6 @@ pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
         }
         PathBuf::from("results").join(name)
     });
-    let dynamics = match a.mode {
-        Mode::Kinematic => None,
-        Mode::Dynamic => Some(crate::run::trial::DynamicsContext::new(
-            &robot,
-            &loaded.scene,
-        )?),
-    };
-    let ctx = TrialContext {
-        scene: loaded.scene.clone(),
-        robot,
-        mode: a.mode,
-        seed: a.seed,
-        dynamics,
-    };
     let cfg = RunConfig {
         scene: loaded,
         trials: a.trials,

@@ -778,10 +778,10 @@ const MEASURES: [(&str, &str); 4] = [
 
 fn measure_values(r: &TrialRecord) -> [Option<f64>; 4] {
     [
-        r.reach_err,
-        r.cyl_shift_before_close,
-        r.cyl_tilt_before_close,
-        r.lift_dz,
+        r.dynamic.reach_err,
+        r.dynamic.cyl_shift_before_close,
+        r.dynamic.cyl_tilt_before_close,
+        r.dynamic.lift_dz,
     ]
 }
 
@@ -821,34 +821,38 @@ impl WorstRow {
         };
         let (badness, detail) = match r.outcome {
             Outcome::Dropped => (
-                r.lift_dz.unwrap_or(f64::NEG_INFINITY),
+                r.dynamic.lift_dz.unwrap_or(f64::NEG_INFINITY),
                 format!(
                     "{}; contacts after hold {}",
-                    opt(r.lift_dz, "m", "lift_dz"),
-                    r.contacts_after_hold.map_or("–".into(), |c| c.to_string())
+                    opt(r.dynamic.lift_dz, "m", "lift_dz"),
+                    r.dynamic
+                        .contacts_after_hold
+                        .map_or("–".into(), |c| c.to_string())
                 ),
             ),
             Outcome::Missed => (
-                r.contacts_after_close.map_or(-1.0, f64::from),
+                r.dynamic.contacts_after_close.map_or(-1.0, f64::from),
                 format!(
                     "contacts after close {}",
-                    r.contacts_after_close.map_or("–".into(), |c| c.to_string())
+                    r.dynamic
+                        .contacts_after_close
+                        .map_or("–".into(), |c| c.to_string())
                 ),
             ),
             Outcome::Knocked => (
-                -r.cyl_shift_before_close.unwrap_or(f64::INFINITY),
+                -r.dynamic.cyl_shift_before_close.unwrap_or(f64::INFINITY),
                 format!(
                     "{}; {}",
-                    opt(r.cyl_shift_before_close, "m", "shift"),
-                    opt(r.cyl_tilt_before_close, "°", "tilt")
+                    opt(r.dynamic.cyl_shift_before_close, "m", "shift"),
+                    opt(r.dynamic.cyl_tilt_before_close, "°", "tilt")
                 ),
             ),
             Outcome::Unreached => (
-                -r.reach_err.unwrap_or(f64::INFINITY),
+                -r.dynamic.reach_err.unwrap_or(f64::INFINITY),
                 format!(
                     "{}; {}",
-                    opt(r.reach_err, "m", "reach_err"),
-                    opt(r.reach_rot_err, "°", "rot")
+                    opt(r.dynamic.reach_err, "m", "reach_err"),
+                    opt(r.dynamic.reach_rot_err, "°", "rot")
                 ),
             ),
             Outcome::Unstable => (0.0, r.unstable_reason.clone().unwrap_or_default()),
@@ -859,7 +863,10 @@ impl WorstRow {
                     r.reject_ik, r.reject_limits, r.reject_table, r.reject_cylinder, r.reject_self
                 ),
             ),
-            Outcome::Success => (r.lift_dz.unwrap_or(0.0), opt(r.lift_dz, "m", "lift_dz")),
+            Outcome::Success => (
+                r.dynamic.lift_dz.unwrap_or(0.0),
+                opt(r.dynamic.lift_dz, "m", "lift_dz"),
+            ),
         };
         WorstRow {
             trial: r.trial,

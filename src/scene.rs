@@ -112,8 +112,6 @@ pub fn load_str(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedS
     } else {
         apply_overrides(path, text, overrides)?
     };
-    let mut scene = scene;
-    sync_physics(&mut scene);
     validate(&scene).map_err(|m| scene_err(path, m))?;
     Ok(LoadedScene {
         scene,
@@ -263,16 +261,6 @@ fn non_negative(field: &str, v: f64) -> std::result::Result<(), String> {
     } else {
         Err(format!("{field}: must be a finite number >= 0, got {v}"))
     }
-}
-
-/// Copies the table geometry and the cylinder/table friction into the physics settings, so
-/// that each number lives in one place of the scene file.
-pub fn sync_physics(s: &mut Scene) {
-    s.physics.table_size = s.table.size;
-    s.physics.table_center = s.table.center;
-    s.physics.table_thickness = s.table.thickness;
-    s.physics.table_friction = s.table.friction;
-    s.physics.cylinder_friction = s.cylinder.friction;
 }
 
 /// Checks the values that parse but cannot be right. Returns a message naming the field.

@@ -7,12 +7,12 @@ use common::*;
 use grasp_harness::grasp::sampling::Cylinder;
 use grasp_harness::grasp::sampling::{sample_cylinder, trial_rng};
 use grasp_harness::grasp::sweep::sweep;
-use grasp_harness::robot::model::RobotModel;
+use grasp_harness::outcome::Outcome;
 use grasp_harness::run::record::{Mode, TrialRecord};
 use grasp_harness::run::runner::read_rows;
 use grasp_harness::run::trial::TrialContext;
 use grasp_harness::scene;
-use grasp_harness::sim::simulate::{simulate, DynOutcome};
+use grasp_harness::sim::simulate::simulate;
 
 fn run_dynamic(trials: &str, seed: &str, extra: &[&str]) -> Vec<TrialRecord> {
     let d = tempfile::tempdir().unwrap();
@@ -83,7 +83,7 @@ fn a_success_is_a_cylinder_lifted_between_both_fingers() {
         successes.len()
     );
     for r in successes {
-        let gap = r.finger_gap_after_hold.unwrap();
+        let gap = r.dynamic.finger_gap_after_hold.unwrap();
         // The pads hold the cylinder: their gap is its diameter (32-gon prism, contact sink).
         assert!(
             (gap - 2.0 * r.radius).abs() < 0.003,
@@ -92,14 +92,14 @@ fn a_success_is_a_cylinder_lifted_between_both_fingers() {
             2.0 * r.radius
         );
         assert!(
-            r.lift_dz.unwrap() >= 0.08 && r.lift_dz.unwrap() <= 0.105,
+            r.dynamic.lift_dz.unwrap() >= 0.08 && r.dynamic.lift_dz.unwrap() <= 0.105,
             "trial {}: lift {:?}",
             r.trial,
-            r.lift_dz
+            r.dynamic.lift_dz
         );
-        assert_eq!(r.contacts_after_hold, Some(2));
-        assert_eq!(r.contacts_after_close, Some(2));
-        assert!(r.reach_err.unwrap() < 0.01);
+        assert_eq!(r.dynamic.contacts_after_hold, Some(2));
+        assert_eq!(r.dynamic.contacts_after_close, Some(2));
+        assert!(r.dynamic.reach_err.unwrap() < 0.01);
     }
 }
 
@@ -117,7 +117,7 @@ fn without_friction_almost_nothing_is_held() {
     );
     let reached: Vec<&TrialRecord> = rows
         .iter()
-        .filter(|r| r.contacts_after_close.is_some())
+        .filter(|r| r.dynamic.contacts_after_close.is_some())
         .collect();
     assert!(
         reached.len() >= 10,
@@ -171,7 +171,7 @@ fn a_cylinder_heavier_than_the_grip_can_hold_slips() {
     );
     let closed = rows
         .iter()
-        .filter(|r| r.contacts_after_close == Some(2))
+        .filter(|r| r.dynamic.contacts_after_close == Some(2))
         .count();
     assert!(closed >= 10, "closed on {closed}");
     assert_eq!(count(&rows, "success"), 0);
@@ -185,15 +185,8 @@ fn a_cylinder_heavier_than_the_grip_can_hold_slips() {
 #[test]
 fn a_cylinder_in_the_arms_path_is_knocked() {
     let s = scene::load(&scene("default.toml"), &[]).unwrap();
-    let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap();
-    let dynx = grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).unwrap();
-    let ctx = TrialContext {
-        scene: s.scene.clone(),
-        robot,
-        mode: Mode::Dynamic,
-        seed: 4,
-        dynamics: None,
-    };
+    let ctx = TrialContext::new(&s, Mode::Dynamic, 4).unwrap();
+    let dynx = ctx.dynamics().expect("dynamic mode has physics");
     let mut knocked = 0;
     let mut tried = 0;
     for k in 0..40 {
@@ -229,14 +222,14 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
         let res = simulate(
             &dynx.arm,
             &spec,
-            &dynx.physics,
+            &dynx.world_spec(),
             &dynx.motion,
             &plan,
             &dynx.thresholds,
             None,
         );
         tried += 1;
-        if res.outcome == DynOutcome::Knocked {
+        if res.outcome == Outcome::Knocked {
             knocked += 1;
         }
         if tried == 5 {
@@ -258,7 +251,10 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
 fn exploding_trials_are_unstable_outcomes_not_a_crash() {
     let rows = run_dynamic("12", "2", &["--set", "physics.gravity=1e8"]);
     assert_eq!(rows.len(), 12, "the run completed");
-    let simulated: Vec<&TrialRecord> = rows.iter().filter(|r| r.sim_steps.is_some()).collect();
+    let simulated: Vec<&TrialRecord> = rows
+        .iter()
+        .filter(|r| r.dynamic.sim_steps.is_some())
+        .collect();
     assert!(!simulated.is_empty());
     for r in simulated {
         assert_eq!(r.outcome.as_str(), "unstable", "trial {}", r.trial);
@@ -272,11 +268,17 @@ fn exploding_trials_are_unstable_outcomes_not_a_crash() {
 #[test]
 fn runaway_bound_is_enforced_every_step() {
     let rows = run_dynamic("6", "2", &["--set", "physics.max_body_speed=0.01"]);
-    let simulated: Vec<&TrialRecord> = rows.iter().filter(|r| r.sim_steps.is_some()).collect();
+    let simulated: Vec<&TrialRecord> = rows
+        .iter()
+        .filter(|r| r.dynamic.sim_steps.is_some())
+        .collect();
     assert!(!simulated.is_empty());
     for r in simulated {
         assert_eq!(r.outcome.as_str(), "unstable");
         assert!(r.unstable_reason.as_deref().unwrap_or("").contains("speed"));
-        assert!(r.sim_steps.unwrap() < 360, "stopped in the pre-grasp move");
+        assert!(
+            r.dynamic.sim_steps.unwrap() < 360,
+            "stopped in the pre-grasp move"
+        );
     }
 }

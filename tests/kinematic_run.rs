@@ -87,7 +87,11 @@ fn default_scene_kinematic_run_writes_consistent_files() {
             other => panic!("kinematic mode produced {other}"),
         }
         // Columns a kinematic run does not measure are empty.
-        assert!(r.sim_steps.is_none() && r.lift_dz.is_none() && r.reach_err.is_none());
+        assert!(
+            r.dynamic.sim_steps.is_none()
+                && r.dynamic.lift_dz.is_none()
+                && r.dynamic.reach_err.is_none()
+        );
     }
     assert_eq!(s["successes"], successes);
     assert_eq!(s["outcomes"]["success"], successes);

@@ -238,7 +238,7 @@ fn replay_reproduces_a_recorded_dynamic_trial() {
     let (rows, _) = read_rows(&out.join("trials.csv")).unwrap();
     let k = rows
         .iter()
-        .find(|r| r.sim_steps.is_some())
+        .find(|r| r.dynamic.sim_steps.is_some())
         .expect("a simulated trial")
         .trial;
     let traj = d.path().join("traj.csv");
@@ -262,25 +262,17 @@ fn replay_reproduces_a_recorded_dynamic_trial() {
         "{text}"
     );
     let steps = std::fs::read_to_string(&traj).unwrap().lines().count() - 1;
-    assert_eq!(steps as u64, rows[k as usize].sim_steps.unwrap());
+    assert_eq!(steps as u64, rows[k as usize].dynamic.sim_steps.unwrap());
 }
 
 /// The trial border: a panic inside a trial's computation becomes an `unstable` row that
 /// still describes the trial's cylinder, and the caller goes on.
 #[test]
 fn a_panicking_trial_becomes_an_unstable_record() {
-    use grasp_harness::robot::model::RobotModel;
     use grasp_harness::run::record::Mode;
     use grasp_harness::run::trial::TrialContext;
     let s = grasp_harness::scene::load(&scene("default.toml"), &[]).unwrap();
-    let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap();
-    let ctx = TrialContext {
-        scene: s.scene,
-        robot,
-        mode: Mode::Kinematic,
-        seed: 5,
-        dynamics: None,
-    };
+    let ctx = TrialContext::new(&s, Mode::Kinematic, 5).unwrap();
     let normal = ctx.run(3);
     let rec =
         grasp_harness::run::runner::guarded(&ctx, 3, || panic!("engine blew up at step {}", 42));

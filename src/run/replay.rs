@@ -7,8 +7,6 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
-use crate::robot::model::RobotModel;
-use crate::run::record::Mode;
 use crate::run::runner::{csv_rows, read_rows, RunSettings};
 use crate::run::trial::TrialContext;
 use crate::scene;
@@ -35,21 +33,7 @@ pub fn context_of(settings: &RunSettings) -> Result<TrialContext> {
             urdf_path.display()
         )));
     }
-    let robot = RobotModel::load(&urdf_path, &loaded.scene.robot)?;
-    let dynamics = match settings.mode {
-        Mode::Kinematic => None,
-        Mode::Dynamic => Some(crate::run::trial::DynamicsContext::new(
-            &robot,
-            &loaded.scene,
-        )?),
-    };
-    Ok(TrialContext {
-        scene: loaded.scene,
-        robot,
-        mode: settings.mode,
-        seed: settings.seed,
-        dynamics,
-    })
+    TrialContext::new(&loaded, settings.mode, settings.seed)
 }
 
 fn fmt_opt(v: Option<f64>, scale: f64, unit: &str) -> String {
@@ -134,28 +118,32 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
         let _ = writeln!(
             t,
             "pre-grasp move: reach error {} / {}",
-            fmt_opt(r.reach_err, 1000.0, "mm"),
-            fmt_opt(r.reach_rot_err, 1.0, "deg")
+            fmt_opt(r.dynamic.reach_err, 1000.0, "mm"),
+            fmt_opt(r.dynamic.reach_rot_err, 1.0, "deg")
         );
         let _ = writeln!(
             t,
             "approach: cylinder shift {} , tilt {}",
-            fmt_opt(r.cyl_shift_before_close, 1000.0, "mm"),
-            fmt_opt(r.cyl_tilt_before_close, 1.0, "deg")
+            fmt_opt(r.dynamic.cyl_shift_before_close, 1000.0, "mm"),
+            fmt_opt(r.dynamic.cyl_tilt_before_close, 1.0, "deg")
         );
         let _ = writeln!(
             t,
             "close: fingers touching {}",
-            r.contacts_after_close.map_or("-".into(), |n| n.to_string())
+            r.dynamic
+                .contacts_after_close
+                .map_or("-".into(), |n| n.to_string())
         );
         let _ = writeln!(
             t,
             "lift + hold: fingers touching {}, lift {}, finger gap {}",
-            r.contacts_after_hold.map_or("-".into(), |n| n.to_string()),
-            fmt_opt(r.lift_dz, 1000.0, "mm"),
-            fmt_opt(r.finger_gap_after_hold, 1000.0, "mm")
+            r.dynamic
+                .contacts_after_hold
+                .map_or("-".into(), |n| n.to_string()),
+            fmt_opt(r.dynamic.lift_dz, 1000.0, "mm"),
+            fmt_opt(r.dynamic.finger_gap_after_hold, 1000.0, "mm")
         );
-        let _ = writeln!(t, "physics steps: {}", r.sim_steps.unwrap_or(0));
+        let _ = writeln!(t, "physics steps: {}", r.dynamic.sim_steps.unwrap_or(0));
     }
     let _ = writeln!(
         t,

@@ -2,6 +2,7 @@
 //! [`TrialRecord`] with exactly one [`Outcome`].
 
 use crate::error::{HarnessError, Result};
+use crate::grasp::sampling::TableConfig;
 use crate::grasp::sampling::{sample_cylinder, trial_rng, Cylinder};
 use crate::grasp::seed::GraspCandidate;
 use crate::grasp::sweep::{sweep, SweepResult};
@@ -9,11 +10,12 @@ use crate::outcome::Outcome;
 use crate::robot::ik::IkSolution;
 use crate::robot::model::RobotModel;
 use crate::run::record::{base_record, Mode, TrialRecord};
-use crate::scene::Scene;
+use crate::scene::{LoadedScene, Scene};
 use crate::sim::arm::{ArmSpec, PreparedArm};
 use crate::sim::motion::{self, MotionConfig};
 use crate::sim::settings::PhysicsSettings;
-use crate::sim::simulate::{simulate, DynOutcome, DynamicResult, StepSample, Thresholds};
+use crate::sim::simulate::{simulate, DynamicResult, StepSample, Thresholds};
+use crate::sim::world::WorldSpec;
 
 /// Everything one trial computed.
 pub struct TrialDetail {
@@ -33,20 +35,31 @@ pub struct TrialContext {
     pub scene: Scene,
     /// The robot.
     pub robot: RobotModel,
-    /// Mode of the run.
-    pub mode: Mode,
     /// Run seed.
     pub seed: u64,
-    /// Physics for dynamic trials (None in kinematic mode).
-    pub dynamics: Option<DynamicsContext>,
+    /// What the run simulates after the sweep; the run's [`Mode`] follows from it.
+    pub physics: Physics,
 }
 
-/// Physics that does not change between trials: the prepared arm and the settings.
+/// What a trial simulates after the sweep: nothing (kinematic) or the grasp in Rapier.
+pub enum Physics {
+    /// Sample, sweep and solve only: an accepted candidate is a success.
+    Kinematic,
+    /// The whole simulated grasp.
+    Dynamic(Box<DynamicsContext>),
+}
+
+/// Physics that does not change between trials: the prepared arm, the settings and the
+/// surroundings the world is built from.
 pub struct DynamicsContext {
     /// The arm as Rapier bodies and colliders, instantiated per trial.
     pub arm: PreparedArm,
-    /// Physics settings (from the scene's `[physics]`, `[table]`, `[cylinder]`).
+    /// Physics settings (from the scene's `[physics]`).
     pub physics: PhysicsSettings,
+    /// The table (from `[table]`).
+    pub table: TableConfig,
+    /// Friction coefficient of the cylinder (`cylinder.friction`).
+    pub cylinder_friction: f64,
     /// Phase durations (from `[motion]`).
     pub motion: MotionConfig,
     /// Outcome thresholds (from `[outcome]`).
@@ -74,12 +87,24 @@ impl DynamicsContext {
         Ok(DynamicsContext {
             arm,
             physics: scene.physics.clone(),
+            table: scene.table.clone(),
+            cylinder_friction: scene.cylinder.friction,
             motion: scene.motion.clone(),
             thresholds: scene.outcome.clone(),
         })
     }
 
-    /// Simulates the grasp and fills the dynamic columns and the outcome of `rec`.
+    /// What each trial world is built from besides the arm and the cylinder.
+    pub fn world_spec(&self) -> WorldSpec<'_> {
+        WorldSpec {
+            physics: &self.physics,
+            table: &self.table,
+            cylinder_friction: self.cylinder_friction,
+        }
+    }
+
+    /// Simulates the grasp and fills the outcome, the unstable reason and the dynamic
+    /// columns of `rec` (the one place a simulation result becomes record fields).
     #[allow(clippy::too_many_arguments)]
     pub fn simulate_into(
         &self,
@@ -96,37 +121,56 @@ impl DynamicsContext {
         let res = simulate(
             &self.arm,
             cyl,
-            &self.physics,
+            &self.world_spec(),
             &self.motion,
             &plan,
             &self.thresholds,
             trace,
         );
-        rec.reach_err = res.reach_err;
-        rec.reach_rot_err = res.reach_rot_err_deg;
-        rec.cyl_shift_before_close = res.cyl_shift_before_close;
-        rec.cyl_tilt_before_close = res.cyl_tilt_before_close_deg;
-        rec.contacts_after_close = res.contacts_after_close;
-        rec.contacts_after_hold = res.contacts_after_hold;
-        rec.lift_dz = res.lift_dz;
-        rec.finger_gap_after_hold = res.finger_gap_after_hold;
-        rec.sim_steps = Some(res.sim_steps);
-        rec.outcome = match &res.outcome {
-            DynOutcome::Success => Outcome::Success,
-            DynOutcome::Unreached => Outcome::Unreached,
-            DynOutcome::Knocked => Outcome::Knocked,
-            DynOutcome::Missed => Outcome::Missed,
-            DynOutcome::Dropped => Outcome::Dropped,
-            DynOutcome::Unstable(why) => {
-                rec.unstable_reason = Some(why.replace(['\n', '\r'], " "));
-                Outcome::Unstable
-            }
-        };
+        rec.outcome = res.outcome;
+        rec.unstable_reason = res
+            .unstable_reason
+            .as_ref()
+            .map(|why| why.replace(['\n', '\r'], " "));
+        rec.dynamic = res.columns.clone();
         res
     }
 }
 
 impl TrialContext {
+    /// The context of a run of `loaded` in `mode` with `seed`: loads the robot and, in
+    /// dynamic mode, prepares the arm for Rapier.
+    pub fn new(loaded: &LoadedScene, mode: Mode, seed: u64) -> Result<Self> {
+        let scene = &loaded.scene;
+        let robot = RobotModel::load(&loaded.urdf_path(), &scene.robot)?;
+        let physics = match mode {
+            Mode::Kinematic => Physics::Kinematic,
+            Mode::Dynamic => Physics::Dynamic(Box::new(DynamicsContext::new(&robot, scene)?)),
+        };
+        Ok(TrialContext {
+            scene: scene.clone(),
+            robot,
+            seed,
+            physics,
+        })
+    }
+
+    /// The mode of the run: dynamic exactly when there is physics.
+    pub fn mode(&self) -> Mode {
+        match self.physics {
+            Physics::Kinematic => Mode::Kinematic,
+            Physics::Dynamic(_) => Mode::Dynamic,
+        }
+    }
+
+    /// The physics of dynamic trials (`None` in kinematic mode).
+    pub fn dynamics(&self) -> Option<&DynamicsContext> {
+        match &self.physics {
+            Physics::Kinematic => None,
+            Physics::Dynamic(d) => Some(d),
+        }
+    }
+
     /// Runs trial `trial`; never panics on its own (the runner still catches panics).
     pub fn run(&self, trial: u64) -> TrialRecord {
         self.run_detailed(trial, None).record
@@ -144,12 +188,10 @@ impl TrialContext {
         let sweep = sweep(&self.robot, &self.scene.sweep_config(), &cylinder, &mut rng);
         let mut record = base_record(self.seed, trial, &cylinder, &sweep);
         let mut dynamic = None;
-        match (&sweep.accepted, self.mode, &self.dynamics) {
-            (None, _, _) => record.outcome = Outcome::NoCandidate,
-            (Some(_), Mode::Kinematic, _) | (Some(_), Mode::Dynamic, None) => {
-                record.outcome = Outcome::Success
-            }
-            (Some((cand, pre, grasp)), Mode::Dynamic, Some(dynx)) => {
+        match (&sweep.accepted, &self.physics) {
+            (None, _) => record.outcome = Outcome::NoCandidate,
+            (Some(_), Physics::Kinematic) => record.outcome = Outcome::Success,
+            (Some((cand, pre, grasp)), Physics::Dynamic(dynx)) => {
                 dynamic = Some(dynx.simulate_into(
                     &self.robot,
                     &self.scene,

@@ -1,7 +1,8 @@
-//! Physics settings of dynamic trials (the scene's `[physics]` section) and their checks.
+//! The physics settings of dynamic trials (the scene's `[physics]` section) and their checks.
 
 use serde::{Deserialize, Serialize};
 
+/// Rapier's friction model.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrictionModelSetting {
@@ -29,8 +30,8 @@ pub enum FrictionCombine {
 
 /// Everything tunable in the physics of a trial (the scene's `[physics]` section).
 ///
-/// The table geometry and the cylinder/table friction are not part of the section: they
-/// are filled from the scene's `[table]` and `[cylinder]` sections.
+/// The table geometry and the cylinder/table friction are not part of it: the world is
+/// built from the scene's `[table]` and `cylinder.friction` (see [`crate::sim::world::WorldSpec`]).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsSettings {
@@ -53,25 +54,10 @@ pub struct PhysicsSettings {
     pub friction_model: FrictionModelSetting,
     /// How friction coefficients of a collider pair combine. average (Rapier's default).
     pub friction_combine: FrictionCombine,
-    /// Friction coefficient of the cylinder (1). 0.9 (SPEC §1).
-    #[serde(skip)]
-    pub cylinder_friction: f64,
     /// Friction coefficient of the finger colliders (1). 0.9 (SPEC §1).
     pub finger_friction: f64,
     /// Friction coefficient of the other arm colliders (1). 0.9, like the fingers.
     pub arm_friction: f64,
-    /// Friction coefficient of the table (1). 0.9 (SPEC §1).
-    #[serde(skip)]
-    pub table_friction: f64,
-    /// Table size along x and y (m). 1.6 × 1.6 (SPEC §1).
-    #[serde(skip)]
-    pub table_size: [f64; 2],
-    /// Table thickness (m); its top face is at z = 0. 0.05.
-    #[serde(skip)]
-    pub table_thickness: f64,
-    /// Table centre in x, y (m). (0.5, 0): under the placement region ρ ∈ [0.35, 0.65].
-    #[serde(skip)]
-    pub table_center: [f64; 2],
     /// Contact spring natural frequency (Hz), all contacts. 100: stiffer than Rapier's 30, so
     /// fingers sink 0.3 mm at 20 N (0.8 mm at 60 Hz, about 2 mm at 30 Hz).
     pub contact_natural_frequency: f64,
@@ -123,13 +109,8 @@ impl Default for PhysicsSettings {
             contact_recycling: false,
             friction_model: FrictionModelSetting::Coulomb,
             friction_combine: FrictionCombine::Average,
-            cylinder_friction: 0.9,
             finger_friction: 0.9,
             arm_friction: 0.9,
-            table_friction: 0.9,
-            table_size: [1.6, 1.6],
-            table_thickness: 0.05,
-            table_center: [0.5, 0.0],
             contact_natural_frequency: 100.0,
             contact_damping_ratio: 1.0,
             cylinder_prism_sides: 0,
@@ -193,20 +174,8 @@ impl PhysicsSettings {
                 self.ccd_substeps
             ));
         }
-        nonneg("cylinder_friction", self.cylinder_friction)?;
         nonneg("finger_friction", self.finger_friction)?;
         nonneg("arm_friction", self.arm_friction)?;
-        nonneg("table_friction", self.table_friction)?;
-        pos("table_size[0]", self.table_size[0])?;
-        pos("table_size[1]", self.table_size[1])?;
-        pos("table_thickness", self.table_thickness)?;
-        for (i, c) in self.table_center.iter().enumerate() {
-            if !c.is_finite() {
-                return Err(format!(
-                    "physics.table_center[{i}] = {c}: expected a finite number"
-                ));
-            }
-        }
         pos("contact_natural_frequency", self.contact_natural_frequency)?;
         nonneg("contact_damping_ratio", self.contact_damping_ratio)?;
         if matches!(self.cylinder_prism_sides, 1 | 2) || self.cylinder_prism_sides > 256 {

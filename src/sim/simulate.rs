@@ -1,17 +1,18 @@
 //! One dynamic grasp trial in Rapier: plain data in (arm, cylinder, settings, plan,
 //! thresholds), measurements and an outcome out (SPEC §2.4–2.5, §3).
 
-use nalgebra::{Isometry3, UnitQuaternion};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rapier3d::prelude::RigidBodyHandle;
 use serde::{Deserialize, Serialize};
 
 use crate::grasp::sampling::Cylinder;
+use crate::outcome::Outcome;
 use crate::sim::arm::PreparedArm;
 use crate::sim::contact;
 use crate::sim::controller::{self, Controller, JointRef, Phase};
 use crate::sim::motion::{MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
-use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld};
+use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
 
 /// Decision thresholds, SPEC §3 (the scene's `[outcome]` section).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -44,60 +45,39 @@ impl Default for Thresholds {
     }
 }
 
-/// The outcome of the dynamic part of a trial.
-#[derive(Clone, Debug, PartialEq)]
-pub enum DynOutcome {
-    /// Lifted and held with both fingers (kinematic cylinder: reached and both fingers touch).
-    Success,
-    /// TCP too far from the pre-grasp pose when the approach should start.
-    Unreached,
-    /// Cylinder moved or tilted too much before the fingers closed.
-    Knocked,
-    /// Fingers closed without both touching the cylinder.
-    Missed,
-    /// Contact lost or not raised enough by the end of the hold.
-    Dropped,
-    /// Non-finite or runaway state; the reason says what and when.
-    Unstable(String),
-}
-
-impl DynOutcome {
-    /// The SPEC §3 name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            DynOutcome::Success => "success",
-            DynOutcome::Unreached => "unreached",
-            DynOutcome::Knocked => "knocked",
-            DynOutcome::Missed => "missed",
-            DynOutcome::Dropped => "dropped",
-            DynOutcome::Unstable(_) => "unstable",
-        }
-    }
-}
-
-/// Measurements of one dynamic trial; `None` where the trial stopped before measuring.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DynamicResult {
-    /// The outcome.
-    pub outcome: DynOutcome,
+/// The measured dynamic columns of one trial (SPEC §4), named as in `trials.csv`; `None`
+/// where the trial stopped before measuring. [`crate::run::record::TrialRecord`] holds them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DynamicColumns {
     /// TCP position error at the end of the pre-grasp move (m).
     pub reach_err: Option<f64>,
     /// TCP rotation error at the end of the pre-grasp move (deg).
-    pub reach_rot_err_deg: Option<f64>,
+    pub reach_rot_err: Option<f64>,
     /// Cylinder centroid shift from its start when closing begins (or when knocked) (m).
     pub cyl_shift_before_close: Option<f64>,
     /// Cylinder axis tilt from its start when closing begins (or when knocked) (deg).
-    pub cyl_tilt_before_close_deg: Option<f64>,
-    /// Fingers touching the cylinder after closing (0–2).
+    pub cyl_tilt_before_close: Option<f64>,
+    /// Fingers touching the cylinder (within the contact distance) after closing: 0, 1 or 2.
     pub contacts_after_close: Option<u8>,
-    /// Fingers touching the cylinder after holding (0–2).
+    /// Fingers touching the cylinder after holding.
     pub contacts_after_hold: Option<u8>,
-    /// Cylinder centroid rise after holding (m).
+    /// Cylinder centroid rise at the end of the hold (m).
     pub lift_dz: Option<f64>,
     /// Distance between the fingers (sum of the finger joint positions) after holding (m).
     pub finger_gap_after_hold: Option<f64>,
-    /// Physics steps simulated.
-    pub sim_steps: u64,
+    /// Physics steps simulated (`None` only for trials that were not simulated).
+    pub sim_steps: Option<u64>,
+}
+
+/// The result of one dynamic trial: the outcome, why it was unstable, and the measures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DynamicResult {
+    /// The outcome (never [`Outcome::NoCandidate`]).
+    pub outcome: Outcome,
+    /// What went wrong and when, for [`Outcome::Unstable`] only.
+    pub unstable_reason: Option<String>,
+    /// The measured columns.
+    pub columns: DynamicColumns,
 }
 
 /// One simulated step, for traces and replays.
@@ -191,11 +171,7 @@ fn body_runaway(
 }
 
 /// The cylinder's centroid shift (m) and axis tilt (deg) since the trial started.
-fn cylinder_motion(
-    tw: &world::TrialWorld,
-    c0: &nalgebra::Point3<f64>,
-    axis0: &nalgebra::Vector3<f64>,
-) -> (f64, f64) {
+fn cylinder_motion(tw: &TrialWorld, c0: &Point3<f64>, axis0: &Vector3<f64>) -> (f64, f64) {
     let c = world::body_point(&tw.world, tw.cylinder);
     let ax = tw.world.bodies[tw.cylinder].rotation() * rapier3d::math::Vector::Y;
     ((c - c0).norm(), vec_to_na(ax).angle(axis0).to_degrees())
@@ -245,18 +221,21 @@ fn check_inputs(
     Ok(())
 }
 
-fn empty_result(outcome: DynOutcome) -> DynamicResult {
-    DynamicResult {
-        outcome,
-        reach_err: None,
-        reach_rot_err_deg: None,
-        cyl_shift_before_close: None,
-        cyl_tilt_before_close_deg: None,
-        contacts_after_close: None,
-        contacts_after_hold: None,
-        lift_dz: None,
-        finger_gap_after_hold: None,
-        sim_steps: 0,
+/// How a trial ended early: its outcome and, when unstable, why.
+type Ending = (Outcome, Option<String>);
+
+/// The phases a trial goes through: a held cylinder is not lifted.
+fn phases_of(cyl: &Cylinder) -> &'static [Phase] {
+    if cyl.held {
+        &[Phase::Pregrasp, Phase::Approach, Phase::Close]
+    } else {
+        &[
+            Phase::Pregrasp,
+            Phase::Approach,
+            Phase::Close,
+            Phase::Lift,
+            Phase::Hold,
+        ]
     }
 }
 
@@ -267,163 +246,245 @@ fn empty_result(outcome: DynOutcome) -> DynamicResult {
 pub fn simulate(
     arm: &PreparedArm,
     cyl: &Cylinder,
-    phys: &PhysicsSettings,
+    spec: &WorldSpec,
     dur: &MotionConfig,
     plan: &MotionPlan,
     thr: &Thresholds,
     mut trace: Option<&mut dyn FnMut(&StepSample)>,
 ) -> DynamicResult {
-    if let Err(e) = phys
+    if let Err(e) = spec
         .validate()
         .and_then(|_| check_inputs(arm, cyl, dur, plan))
     {
-        return empty_result(DynOutcome::Unstable(format!("bad input: {e}")));
+        return DynamicResult {
+            outcome: Outcome::Unstable,
+            unstable_reason: Some(format!("bad input: {e}")),
+            columns: DynamicColumns {
+                sim_steps: Some(0),
+                ..DynamicColumns::default()
+            },
+        };
     }
-    let mut tw = world::build(arm, cyl, phys, &plan.home, plan.finger_open);
-    let ctl = Controller::new(plan, dur, phys);
-    let mut res = empty_result(DynOutcome::Success);
+    let mut run = TrialRun::new(arm, cyl, spec, dur, plan, thr);
+    let (outcome, unstable_reason) = run.run(phases_of(cyl), &mut trace);
+    run.cols.sim_steps = Some(run.step);
+    DynamicResult {
+        outcome,
+        unstable_reason,
+        columns: run.cols,
+    }
+}
 
-    let c0 = world::body_point(&tw.world, tw.cylinder);
-    let axis0 = *cyl.axis;
-    let mut st = Readout {
-        q: Vec::with_capacity(arm.n_arm),
-        fingers: [0.0; 2],
-        tcp: Isometry3::identity(),
-        cylinder: Isometry3::identity(),
-    };
-    let mut r = JointRef::default();
-    let mut step: u64 = 0;
+/// The state of one trial while it is simulated.
+struct TrialRun<'a> {
+    arm: &'a PreparedArm,
+    cyl: &'a Cylinder,
+    phys: &'a PhysicsSettings,
+    dur: &'a MotionConfig,
+    plan: &'a MotionPlan,
+    thr: &'a Thresholds,
+    tw: TrialWorld,
+    ctl: Controller<'a>,
+    /// Cylinder centroid and axis at the start.
+    c0: Point3<f64>,
+    axis0: Vector3<f64>,
+    /// Reused buffers: no allocation per step.
+    st: Readout,
+    r: JointRef,
+    /// Steps simulated so far.
+    step: u64,
+    cols: DynamicColumns,
+}
 
-    let phases: &[Phase] = if cyl.held {
-        &[Phase::Pregrasp, Phase::Approach, Phase::Close]
-    } else {
-        &[
-            Phase::Pregrasp,
-            Phase::Approach,
-            Phase::Close,
-            Phase::Lift,
-            Phase::Hold,
-        ]
-    };
+impl<'a> TrialRun<'a> {
+    fn new(
+        arm: &'a PreparedArm,
+        cyl: &'a Cylinder,
+        spec: &WorldSpec<'a>,
+        dur: &'a MotionConfig,
+        plan: &'a MotionPlan,
+        thr: &'a Thresholds,
+    ) -> Self {
+        let tw = world::build(arm, cyl, spec, &plan.home, plan.finger_open);
+        let phys = spec.physics;
+        let c0 = world::body_point(&tw.world, tw.cylinder);
+        TrialRun {
+            arm,
+            cyl,
+            phys,
+            dur,
+            plan,
+            thr,
+            tw,
+            ctl: Controller::new(plan, dur, phys),
+            c0,
+            axis0: *cyl.axis,
+            st: Readout {
+                q: Vec::with_capacity(arm.n_arm),
+                fingers: [0.0; 2],
+                tcp: Isometry3::identity(),
+                cylinder: Isometry3::identity(),
+            },
+            r: JointRef::default(),
+            step: 0,
+            cols: DynamicColumns::default(),
+        }
+    }
 
-    for &phase in phases {
-        let n = steps_of(phase.duration(dur), phys.dt);
-        for k in 0..n {
-            // Targets at the start of the step with velocity feed-forward: zero lag in steady tracking.
-            let t = k as f64 * phys.dt;
-            ctl.arm(phase, t, &mut r);
-            controller::apply(&mut tw.world, &tw.arm, &r, ctl.fingers(phase, t));
-            tw.world.step();
-            step += 1;
-
-            // Runaway checks: cylinder and TCP body every step, quarantine reports.
-            let bad = body_runaway(&tw, tw.cylinder, phys, "cylinder")
-                .or_else(|| body_runaway(&tw, tw.arm.tcp_body, phys, "tcp link"))
-                .or_else(|| {
-                    (!tw.world.quarantine().is_empty())
-                        .then(|| "engine quarantined a body or collider".to_string())
-                });
-            if let Some(why) = bad {
-                res.sim_steps = step;
-                res.outcome =
-                    DynOutcome::Unstable(format!("step {step} ({}): {why}", phase.name()));
-                return res;
+    /// Runs the phases in order, judging each at its end.
+    fn run(&mut self, phases: &[Phase], trace: &mut Option<&mut dyn FnMut(&StepSample)>) -> Ending {
+        for &phase in phases {
+            if let Err(end) = self.run_phase(phase, trace) {
+                return end;
             }
-
-            // Knock check every step before the fingers close.
-            if matches!(phase, Phase::Pregrasp | Phase::Approach) {
-                let (shift, tilt) = cylinder_motion(&tw, &c0, &axis0);
-                let knocked = shift > thr.knock_shift || tilt > thr.knock_tilt_deg;
-                if knocked || (phase == Phase::Approach && k + 1 == n) {
-                    res.cyl_shift_before_close = Some(shift);
-                    res.cyl_tilt_before_close_deg = Some(tilt);
-                }
-                if knocked {
-                    res.sim_steps = step;
-                    res.outcome = DynOutcome::Knocked;
-                    return res;
-                }
-            }
-
-            if let Some(f) = trace.as_deref_mut() {
-                read_state(&tw, arm, &mut st);
-                let sample = StepSample {
-                    step,
-                    time: step as f64 * phys.dt,
-                    phase: phase.name(),
-                    q: st.q.clone(),
-                    fingers: st.fingers,
-                    tcp: st.tcp,
-                    cylinder: st.cylinder,
-                    finger_contacts: contact::fingers_in_contact(
-                        &tw.world,
-                        &tw.arm.finger_colliders,
-                        tw.cylinder_collider,
-                        thr.contact_distance,
-                    ),
-                };
-                f(&sample);
+            if let Some(outcome) = self.judge(phase) {
+                return (outcome, None);
             }
         }
-        res.sim_steps = step;
+        (Outcome::Success, None)
+    }
 
-        match phase {
-            Phase::Pregrasp => {
-                read_state(&tw, arm, &mut st);
-                let e = (st.tcp.translation.vector - plan.pregrasp_tcp.translation.vector).norm();
-                let a = rot_angle_deg(&st.tcp.rotation, &plan.pregrasp_tcp.rotation);
-                res.reach_err = Some(e);
-                res.reach_rot_err_deg = Some(a);
-                if !(e <= thr.reach_pos && a <= thr.reach_rot_deg) {
-                    res.outcome = DynOutcome::Unreached;
-                    return res;
-                }
+    /// The steps of one phase, with the per-step runaway and knock checks.
+    fn run_phase(
+        &mut self,
+        phase: Phase,
+        trace: &mut Option<&mut dyn FnMut(&StepSample)>,
+    ) -> Result<(), Ending> {
+        let n = steps_of(phase.duration(self.dur), self.phys.dt);
+        for k in 0..n {
+            self.advance(phase, k);
+            if let Some(why) = self.runaway() {
+                let why = format!("step {} ({}): {why}", self.step, phase.name());
+                return Err((Outcome::Unstable, Some(why)));
             }
+            if matches!(phase, Phase::Pregrasp | Phase::Approach)
+                && self.knocked(phase == Phase::Approach && k + 1 == n)
+            {
+                return Err((Outcome::Knocked, None));
+            }
+            if let Some(f) = trace.as_deref_mut() {
+                self.emit(phase, f);
+            }
+        }
+        Ok(())
+    }
+
+    /// One physics step at phase step `k`. Targets at the start of the step with velocity
+    /// feed-forward: zero lag in steady tracking.
+    fn advance(&mut self, phase: Phase, k: u64) {
+        let t = k as f64 * self.phys.dt;
+        self.ctl.arm(phase, t, &mut self.r);
+        controller::apply(
+            &mut self.tw.world,
+            &self.tw.arm,
+            &self.r,
+            self.ctl.fingers(phase, t),
+        );
+        self.tw.world.step();
+        self.step += 1;
+    }
+
+    /// Runaway checks: cylinder and TCP body every step, quarantine reports.
+    fn runaway(&self) -> Option<String> {
+        let tw = &self.tw;
+        body_runaway(tw, tw.cylinder, self.phys, "cylinder")
+            .or_else(|| body_runaway(tw, tw.arm.tcp_body, self.phys, "tcp link"))
+            .or_else(|| {
+                (!tw.world.quarantine().is_empty())
+                    .then(|| "engine quarantined a body or collider".to_string())
+            })
+    }
+
+    /// Knock check, every step before the fingers close; records the motion when knocked or
+    /// at the `last` approach step.
+    fn knocked(&mut self, last: bool) -> bool {
+        let (shift, tilt) = cylinder_motion(&self.tw, &self.c0, &self.axis0);
+        let knocked = shift > self.thr.knock_shift || tilt > self.thr.knock_tilt_deg;
+        if knocked || last {
+            self.cols.cyl_shift_before_close = Some(shift);
+            self.cols.cyl_tilt_before_close = Some(tilt);
+        }
+        knocked
+    }
+
+    /// Fingers touching the cylinder within the contact distance.
+    fn contacts(&self) -> u8 {
+        contact::fingers_in_contact(
+            &self.tw.world,
+            &self.tw.arm.finger_colliders,
+            self.tw.cylinder_collider,
+            self.thr.contact_distance,
+        )
+    }
+
+    /// Hands the state after this step to the trace.
+    fn emit(&mut self, phase: Phase, f: &mut dyn FnMut(&StepSample)) {
+        read_state(&self.tw, self.arm, &mut self.st);
+        let sample = StepSample {
+            step: self.step,
+            time: self.step as f64 * self.phys.dt,
+            phase: phase.name(),
+            q: self.st.q.clone(),
+            fingers: self.st.fingers,
+            tcp: self.st.tcp,
+            cylinder: self.st.cylinder,
+            finger_contacts: self.contacts(),
+        };
+        f(&sample);
+    }
+
+    /// The check at the end of `phase`: `Some` outcome when the trial ends here.
+    fn judge(&mut self, phase: Phase) -> Option<Outcome> {
+        match phase {
+            Phase::Pregrasp => self.judge_reach(),
             Phase::Approach => {
-                if res.cyl_shift_before_close.is_none() {
+                if self.cols.cyl_shift_before_close.is_none() {
                     // Zero-length approach: measure now.
-                    let (shift, tilt) = cylinder_motion(&tw, &c0, &axis0);
-                    res.cyl_shift_before_close = Some(shift);
-                    res.cyl_tilt_before_close_deg = Some(tilt);
+                    let (shift, tilt) = cylinder_motion(&self.tw, &self.c0, &self.axis0);
+                    self.cols.cyl_shift_before_close = Some(shift);
+                    self.cols.cyl_tilt_before_close = Some(tilt);
                 }
+                None
             }
             Phase::Close => {
-                let n = contact::fingers_in_contact(
-                    &tw.world,
-                    &tw.arm.finger_colliders,
-                    tw.cylinder_collider,
-                    thr.contact_distance,
-                );
-                res.contacts_after_close = Some(n);
+                let n = self.contacts();
+                self.cols.contacts_after_close = Some(n);
                 if n < 2 {
-                    res.outcome = DynOutcome::Missed;
-                    return res;
-                }
-                if cyl.held {
-                    res.outcome = DynOutcome::Success;
-                    return res;
-                }
-            }
-            Phase::Lift => {}
-            Phase::Hold => {
-                let n = contact::fingers_in_contact(
-                    &tw.world,
-                    &tw.arm.finger_colliders,
-                    tw.cylinder_collider,
-                    thr.contact_distance,
-                );
-                read_state(&tw, arm, &mut st);
-                let dz = st.cylinder.translation.z - c0.z;
-                res.contacts_after_hold = Some(n);
-                res.lift_dz = Some(dz);
-                res.finger_gap_after_hold = Some(st.fingers[0] + st.fingers[1]);
-                res.outcome = if n == 2 && dz >= thr.lift_min {
-                    DynOutcome::Success
+                    Some(Outcome::Missed)
+                } else if self.cyl.held {
+                    Some(Outcome::Success)
                 } else {
-                    DynOutcome::Dropped
-                };
+                    None
+                }
             }
+            Phase::Lift => None,
+            Phase::Hold => Some(self.judge_hold()),
         }
     }
-    res
+
+    /// Reach check at the end of the pre-grasp move.
+    fn judge_reach(&mut self) -> Option<Outcome> {
+        read_state(&self.tw, self.arm, &mut self.st);
+        let goal = &self.plan.pregrasp_tcp;
+        let e = (self.st.tcp.translation.vector - goal.translation.vector).norm();
+        let a = rot_angle_deg(&self.st.tcp.rotation, &goal.rotation);
+        self.cols.reach_err = Some(e);
+        self.cols.reach_rot_err = Some(a);
+        (!(e <= self.thr.reach_pos && a <= self.thr.reach_rot_deg)).then_some(Outcome::Unreached)
+    }
+
+    /// Contacts and lift at the end of the hold.
+    fn judge_hold(&mut self) -> Outcome {
+        let n = self.contacts();
+        read_state(&self.tw, self.arm, &mut self.st);
+        let dz = self.st.cylinder.translation.z - self.c0.z;
+        self.cols.contacts_after_hold = Some(n);
+        self.cols.lift_dz = Some(dz);
+        self.cols.finger_gap_after_hold = Some(self.st.fingers[0] + self.st.fingers[1]);
+        if n == 2 && dz >= self.thr.lift_min {
+            Outcome::Success
+        } else {
+            Outcome::Dropped
+        }
+    }
 }

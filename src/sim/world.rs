@@ -1,17 +1,20 @@
-//! Builds the Rapier world of one dynamic trial (table, cylinder, arm, in that order).
+//! Builds the Rapier world of one dynamic trial (table, cylinder, arm, in that order) from
+//! the arm, the cylinder and a [`WorldSpec`].
 //! Pose conversions go through [`crate::geometry`], the one nalgebra ↔ glam border.
 
 use nalgebra::{Isometry3, Point3, Translation3};
+use rapier3d::dynamics::{Multibody, MultibodyDofCoupling};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{
     CoefficientCombineRule, ColliderBuilder, ColliderHandle, FrictionModel, Group,
     IntegrationParameters, InteractionGroups, InteractionTestMode, JointAxis, MotorModel,
-    MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SpringCoefficients,
+    MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
+    SpringCoefficients,
 };
-use rapier3d_urdf::UrdfMultibodyOptions;
+use rapier3d_urdf::{UrdfMultibodyOptions, UrdfRobotHandles};
 
 use crate::geometry::cylinder_rotation;
-use crate::grasp::sampling::Cylinder;
+use crate::grasp::sampling::{Cylinder, TableConfig};
 use crate::sim::arm::PreparedArm;
 use crate::sim::settings::{FrictionCombine, FrictionModelSetting, PhysicsSettings};
 
@@ -83,46 +86,127 @@ pub fn integration_parameters(phys: &PhysicsSettings) -> IntegrationParameters {
     }
 }
 
+/// What a trial world is built from besides the arm and the cylinder: the physics settings,
+/// the table and the cylinder's friction, borrowed from the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct WorldSpec<'a> {
+    /// The scene's `[physics]`.
+    pub physics: &'a PhysicsSettings,
+    /// The scene's `[table]`: fixed cuboid, top face at z = 0.
+    pub table: &'a TableConfig,
+    /// Friction coefficient of the cylinder (the scene's `cylinder.friction`).
+    pub cylinder_friction: f64,
+}
+
+impl WorldSpec<'_> {
+    /// Checks the settings, the table and the friction; the error names the first bad field.
+    pub fn validate(&self) -> Result<(), String> {
+        self.physics.validate()?;
+        let t = self.table;
+        let positive = |name: &str, v: f64| {
+            (v.is_finite() && v > 0.0)
+                .then_some(())
+                .ok_or_else(|| format!("{name} = {v}: expected a finite number > 0"))
+        };
+        let non_negative = |name: &str, v: f64| {
+            (v.is_finite() && v >= 0.0)
+                .then_some(())
+                .ok_or_else(|| format!("{name} = {v}: expected a finite number >= 0"))
+        };
+        non_negative("cylinder.friction", self.cylinder_friction)?;
+        non_negative("table.friction", t.friction)?;
+        positive("table.size[0]", t.size[0])?;
+        positive("table.size[1]", t.size[1])?;
+        positive("table.thickness", t.thickness)?;
+        for (i, c) in t.center.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(format!("table.center[{i}] = {c}: expected a finite number"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Builds the world: table, cylinder, arm (fixed order, so results are bit-deterministic),
 /// puts the arm at `home` with fingers at `finger_open`, and aims every motor at that pose.
 pub fn build(
     arm: &PreparedArm,
     cyl: &Cylinder,
-    phys: &PhysicsSettings,
+    spec: &WorldSpec,
     home: &[f64],
     finger_open: f64,
 ) -> TrialWorld {
+    let phys = spec.physics;
     let mut world = PhysicsWorld {
         gravity: Vector::new(0.0, 0.0, -phys.gravity as f32),
         integration_parameters: integration_parameters(phys),
         ..PhysicsWorld::default()
     };
     let rule = combine_rule(phys.friction_combine);
+    insert_table(&mut world, spec.table, rule);
+    let (cylinder, cylinder_collider) =
+        insert_cylinder(&mut world, cyl, phys, spec.cylinder_friction, rule);
+    let arm_handles = insert_arm(&mut world, arm, phys, rule);
+    {
+        let (mb, _) = world
+            .multibody_joints
+            .get_mut(arm_handles.multibody)
+            .expect("arm multibody");
+        place_home(mb, &mut world.bodies, &arm_handles, home, finger_open);
+        couple_fingers(mb, &arm_handles);
+        set_motors(mb, arm, phys, &arm_handles, home, finger_open);
+    }
+    // Rigid bodies were moved by hand: zero their velocities too.
+    for &b in &arm_handles.bodies {
+        if let Some(rb) = world.bodies.get_mut(b) {
+            rb.set_linvel(Vector::ZERO, false);
+            rb.set_angvel(Vector::ZERO, false);
+        }
+    }
+    TrialWorld {
+        world,
+        cylinder,
+        cylinder_collider,
+        arm: arm_handles,
+    }
+}
 
-    // 1. Table: fixed cuboid, top face at z = 0.
-    const ARM_GROUPS: InteractionGroups =
-        InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
-    let half_t = 0.5 * phys.table_thickness;
+/// Arm colliders only meet the table and the cylinder (group 1 against group 2).
+const ARM_GROUPS: InteractionGroups =
+    InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
+
+/// The table: a fixed cuboid, top face at z = 0.
+fn insert_table(world: &mut PhysicsWorld, t: &TableConfig, rule: CoefficientCombineRule) {
+    let half_t = 0.5 * t.thickness;
     let table = world
         .bodies
         .insert(RigidBodyBuilder::fixed().translation(Vector::new(
-            phys.table_center[0] as f32,
-            phys.table_center[1] as f32,
+            t.center[0] as f32,
+            t.center[1] as f32,
             -half_t as f32,
         )));
     world.colliders.insert_with_parent(
         ColliderBuilder::cuboid(
-            (0.5 * phys.table_size[0]) as f32,
-            (0.5 * phys.table_size[1]) as f32,
+            (0.5 * t.size[0]) as f32,
+            (0.5 * t.size[1]) as f32,
             half_t as f32,
         )
-        .friction(phys.table_friction as f32)
+        .friction(t.friction as f32)
         .friction_combine_rule(rule),
         table,
         &mut world.bodies,
     );
+}
 
-    // 2. Cylinder: Rapier cylinders are y-up, rotate y onto the axis.
+/// The cylinder: dynamic (kinematic when held); Rapier cylinders are y-up, so y is rotated
+/// onto the axis.
+fn insert_cylinder(
+    world: &mut PhysicsWorld,
+    cyl: &Cylinder,
+    phys: &PhysicsSettings,
+    friction: f64,
+    rule: CoefficientCombineRule,
+) -> (RigidBodyHandle, ColliderHandle) {
     let cyl_pose = Isometry3::from_parts(
         Translation3::from(cyl.center.coords),
         cylinder_rotation(&cyl.axis),
@@ -139,8 +223,21 @@ pub fn build(
             .linear_damping(phys.cylinder_linear_damping as f32)
             .can_sleep(false),
     );
+    let collider = world.colliders.insert_with_parent(
+        cylinder_shape(cyl, phys.cylinder_prism_sides)
+            .mass(cyl.mass as f32)
+            .friction(friction as f32)
+            .friction_combine_rule(rule),
+        cylinder,
+        &mut world.bodies,
+    );
+    (cylinder, collider)
+}
+
+/// The cylinder's collider shape: Rapier's exact cylinder (`sides` < 3) or a convex prism.
+fn cylinder_shape(cyl: &Cylinder, sides: usize) -> ColliderBuilder {
     let half_h = (0.5 * cyl.height) as f32;
-    let shape = match phys.cylinder_prism_sides {
+    match sides {
         n if n >= 3 => {
             // Vertices at (k + ½)·2π/n around local y: a face is centred on local +x.
             let mut pts = Vec::with_capacity(2 * n);
@@ -154,22 +251,20 @@ pub fn build(
                 .unwrap_or_else(|| ColliderBuilder::cylinder(half_h, cyl.radius as f32))
         }
         _ => ColliderBuilder::cylinder(half_h, cyl.radius as f32),
-    };
-    let cylinder_collider = world.colliders.insert_with_parent(
-        shape
-            .mass(cyl.mass as f32)
-            .friction(phys.cylinder_friction as f32)
-            .friction_combine_rule(rule),
-        cylinder,
-        &mut world.bodies,
-    );
+    }
+}
 
-    // 3. Arm: a multibody, self-contacts off, links weightless (gravity compensated).
+/// The arm: a multibody, self-contacts off, links weightless (gravity compensated), at q = 0.
+fn insert_arm(
+    world: &mut PhysicsWorld,
+    arm: &PreparedArm,
+    phys: &PhysicsSettings,
+    rule: CoefficientCombineRule,
+) -> ArmHandles {
     let mut robot = arm.robot.clone();
     for (i, link) in robot.links.iter_mut().enumerate() {
         link.body.set_gravity_scale(0.0, false);
-        let is_finger = arm.finger_link_ids.contains(&i);
-        let mu = if is_finger {
+        let mu = if arm.finger_link_ids.contains(&i) {
             phys.finger_friction
         } else {
             phys.arm_friction
@@ -177,9 +272,8 @@ pub fn build(
         for c in &mut link.colliders {
             c.collider.set_friction(mu as f32);
             c.collider.set_friction_combine_rule(rule);
-            // Arm colliders only meet the table and the cylinder: self-contacts are off, and
-            // filtering by group keeps the many overlapping arm primitive pairs out of the
-            // narrow phase altogether.
+            // Self-contacts are off, and filtering by group keeps the many overlapping arm
+            // primitive pairs out of the narrow phase altogether.
             c.collider.set_collision_groups(ARM_GROUPS);
         }
     }
@@ -189,137 +283,132 @@ pub fn build(
         &mut world.multibody_joints,
         UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
     );
+    arm_handles(world, arm, &handles)
+}
+
+/// Finds the multibody links, axes, colliders and bodies of the inserted arm.
+fn arm_handles(
+    world: &PhysicsWorld,
+    arm: &PreparedArm,
+    handles: &UrdfRobotHandles<Option<MultibodyJointHandle>>,
+) -> ArmHandles {
     let joint_handle = |j: usize| {
         handles.joints[j]
             .joint
             .expect("arm joint inserted in multibody")
     };
-    let mb_handle = joint_handle(arm.arm_joint_ids[0]);
-    let link_of = |world: &PhysicsWorld, j: usize| {
+    let link_of = |j: usize| {
         world
             .multibody_joints
             .get(joint_handle(j))
             .map(|(_, id)| id)
             .expect("joint in multibody")
     };
-    let arm_links: Vec<usize> = arm
-        .arm_joint_ids
-        .iter()
-        .map(|&j| link_of(&world, j))
-        .collect();
-    let finger_links = [
-        link_of(&world, arm.finger_joint_ids[0]),
-        link_of(&world, arm.finger_joint_ids[1]),
-    ];
-    let arm_axes: Vec<usize> = arm
-        .arm_prismatic
-        .iter()
-        .map(|&p| if p { 0 } else { 3 })
-        .collect();
-    let arm_motor_axes: Vec<JointAxis> = arm
-        .arm_prismatic
-        .iter()
-        .map(|&p| if p { JointAxis::LinX } else { JointAxis::AngX })
-        .collect();
-    let finger_colliders = [
-        handles.links[arm.finger_link_ids[0]]
+    let finger_colliders = |k: usize| {
+        handles.links[arm.finger_link_ids[k]]
             .colliders
             .iter()
             .map(|c| c.handle)
-            .collect(),
-        handles.links[arm.finger_link_ids[1]]
-            .colliders
+            .collect()
+    };
+    ArmHandles {
+        multibody: joint_handle(arm.arm_joint_ids[0]),
+        arm_links: arm.arm_joint_ids.iter().map(|&j| link_of(j)).collect(),
+        arm_axes: arm
+            .arm_prismatic
             .iter()
-            .map(|c| c.handle)
+            .map(|&p| if p { 0 } else { 3 })
             .collect(),
-    ];
-    let tcp_body = handles.links[arm.tcp_link_id].body;
-    let bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
-
-    // Home: joints were inserted at q = 0; write home, forward kinematics, bodies, motors.
-    {
-        let (mb, _) = world
-            .multibody_joints
-            .get_mut(mb_handle)
-            .expect("arm multibody");
-        mb.forward_kinematics(&world.bodies, false); // settle the root type and dof count
-        let mut disp = vec![0.0f32; mb.ndofs()];
-        for (k, &l) in arm_links.iter().enumerate() {
-            let a = mb.link(l).expect("arm link").assembly_id();
-            disp[a] = home[k] as f32;
-        }
-        for &l in &finger_links {
-            let a = mb.link(l).expect("finger link").assembly_id();
-            disp[a] = finger_open as f32;
-        }
-        mb.apply_displacements(&disp);
-        mb.forward_kinematics(&world.bodies, false);
-        mb.update_rigid_bodies(&mut world.bodies, true);
-        mb.generalized_velocity_mut().fill(0.0);
-
-        // Fingers: the second mirrors the first (URDF mimic, ignored by the loader).
-        let l1 = mb.link(finger_links[0]).expect("finger");
-        let l2 = mb.link(finger_links[1]).expect("finger");
-        let coupling = rapier3d::dynamics::MultibodyDofCoupling {
-            link1: l1.link_id(),
-            dof1: 0,
-            axis1: 0,
-            link2: l2.link_id(),
-            dof2: 0,
-            axis2: 0,
-            coeff: 1.0,
-            offset: 0.0,
-        };
-        mb.add_dof_coupling(coupling);
-
-        for (k, &l) in arm_links.iter().enumerate() {
-            let data = &mut mb.link_mut(l).expect("arm link").joint.data;
-            let ax = arm_motor_axes[k];
-            data.set_motor_model(ax, MotorModel::AccelerationBased);
-            data.set_motor(
-                ax,
-                home[k] as f32,
-                0.0,
-                phys.arm_kp as f32,
-                phys.arm_kd as f32,
-            );
-            data.set_motor_max_force(ax, (arm.arm_efforts[k] * phys.arm_effort_scale) as f32);
-        }
-        for &l in &finger_links {
-            let data = &mut mb.link_mut(l).expect("finger link").joint.data;
-            data.set_motor_model(JointAxis::LinX, MotorModel::AccelerationBased);
-            data.set_motor(
-                JointAxis::LinX,
-                finger_open as f32,
-                0.0,
-                phys.finger_kp as f32,
-                phys.finger_kd as f32,
-            );
-            data.set_motor_max_force(JointAxis::LinX, phys.finger_max_force as f32);
-        }
+        arm_motor_axes: arm
+            .arm_prismatic
+            .iter()
+            .map(|&p| if p { JointAxis::LinX } else { JointAxis::AngX })
+            .collect(),
+        finger_links: [
+            link_of(arm.finger_joint_ids[0]),
+            link_of(arm.finger_joint_ids[1]),
+        ],
+        tcp_body: handles.links[arm.tcp_link_id].body,
+        finger_colliders: [finger_colliders(0), finger_colliders(1)],
+        bodies: handles.links.iter().map(|l| l.body).collect(),
     }
-    // Rigid bodies were moved by hand: zero their velocities too.
-    for &b in &bodies {
-        if let Some(rb) = world.bodies.get_mut(b) {
-            rb.set_linvel(Vector::ZERO, false);
-            rb.set_angvel(Vector::ZERO, false);
-        }
-    }
+}
 
-    TrialWorld {
-        world,
-        cylinder,
-        cylinder_collider,
-        arm: ArmHandles {
-            multibody: mb_handle,
-            arm_links,
-            arm_axes,
-            arm_motor_axes,
-            finger_links,
-            tcp_body,
-            finger_colliders,
-            bodies,
-        },
+/// Joints were inserted at q = 0: writes home and the open fingers, runs forward
+/// kinematics, moves the bodies there and zeroes the joint velocities.
+fn place_home(
+    mb: &mut Multibody,
+    bodies: &mut RigidBodySet,
+    h: &ArmHandles,
+    home: &[f64],
+    finger_open: f64,
+) {
+    mb.forward_kinematics(bodies, false); // settle the root type and dof count
+    let mut disp = vec![0.0f32; mb.ndofs()];
+    for (k, &l) in h.arm_links.iter().enumerate() {
+        let a = mb.link(l).expect("arm link").assembly_id();
+        disp[a] = home[k] as f32;
+    }
+    for &l in &h.finger_links {
+        let a = mb.link(l).expect("finger link").assembly_id();
+        disp[a] = finger_open as f32;
+    }
+    mb.apply_displacements(&disp);
+    mb.forward_kinematics(bodies, false);
+    mb.update_rigid_bodies(bodies, true);
+    mb.generalized_velocity_mut().fill(0.0);
+}
+
+/// The second finger mirrors the first (URDF mimic, ignored by the loader).
+fn couple_fingers(mb: &mut Multibody, h: &ArmHandles) {
+    let l1 = mb.link(h.finger_links[0]).expect("finger");
+    let l2 = mb.link(h.finger_links[1]).expect("finger");
+    let coupling = MultibodyDofCoupling {
+        link1: l1.link_id(),
+        dof1: 0,
+        axis1: 0,
+        link2: l2.link_id(),
+        dof2: 0,
+        axis2: 0,
+        coeff: 1.0,
+        offset: 0.0,
+    };
+    mb.add_dof_coupling(coupling);
+}
+
+/// Acceleration-based motors on every arm and finger joint, aimed at home / open.
+fn set_motors(
+    mb: &mut Multibody,
+    arm: &PreparedArm,
+    phys: &PhysicsSettings,
+    h: &ArmHandles,
+    home: &[f64],
+    finger_open: f64,
+) {
+    for (k, &l) in h.arm_links.iter().enumerate() {
+        let data = &mut mb.link_mut(l).expect("arm link").joint.data;
+        let ax = h.arm_motor_axes[k];
+        data.set_motor_model(ax, MotorModel::AccelerationBased);
+        data.set_motor(
+            ax,
+            home[k] as f32,
+            0.0,
+            phys.arm_kp as f32,
+            phys.arm_kd as f32,
+        );
+        data.set_motor_max_force(ax, (arm.arm_efforts[k] * phys.arm_effort_scale) as f32);
+    }
+    for &l in &h.finger_links {
+        let data = &mut mb.link_mut(l).expect("finger link").joint.data;
+        data.set_motor_model(JointAxis::LinX, MotorModel::AccelerationBased);
+        data.set_motor(
+            JointAxis::LinX,
+            finger_open as f32,
+            0.0,
+            phys.finger_kp as f32,
+            phys.finger_kd as f32,
+        );
+        data.set_motor_max_force(JointAxis::LinX, phys.finger_max_force as f32);
     }
 }
 
