@@ -3,7 +3,7 @@
 
 use rapier3d::prelude::{JointAxis, PhysicsWorld};
 
-use crate::sim::motion::{MotionConfig, MotionPlan};
+use crate::sim::motion::{min_jerk, MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::world::ArmHandles;
 
@@ -44,16 +44,6 @@ impl Phase {
             Phase::Hold => dur.hold,
         }
     }
-}
-
-/// Minimum-jerk time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and ds/dτ, for τ in [0, 1]
-/// (Flash & Hogan 1985).
-pub fn min_jerk(tau: f64) -> (f64, f64) {
-    let t = tau.clamp(0.0, 1.0);
-    let t2 = t * t;
-    let s = t2 * t * (10.0 - 15.0 * t + 6.0 * t2);
-    let ds = 30.0 * t2 * (1.0 - 2.0 * t + t2);
-    (s, ds)
 }
 
 /// Joint reference: positions and velocities.

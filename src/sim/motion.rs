@@ -46,11 +46,17 @@ pub struct MotionPlan {
     pub pregrasp_tcp: Isometry3<f64>,
 }
 
-/// Min-jerk time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: zero velocity and acceleration at both
-/// ends of a straight-line move.
-pub fn min_jerk(tau: f64) -> f64 {
+/// Minimum-jerk time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and ds/dτ, τ clamped to [0, 1]
+/// (Flash & Hogan 1985): zero velocity and acceleration at both ends of a move. The one
+/// time scaling of the joint-space pre-grasp move and of the waypoints along straight lines.
+/// `s` is evaluated as t²·t·(10 − 15t + 6t²) (the controller's order); the waypoints used
+/// t·t·t·(10 − 15t + 6·t·t), which is bit-identical at the shipped 21 waypoints per line.
+pub fn min_jerk(tau: f64) -> (f64, f64) {
     let t = tau.clamp(0.0, 1.0);
-    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+    let t2 = t * t;
+    let s = t2 * t * (10.0 - 15.0 * t + 6.0 * t2);
+    let ds = 30.0 * t2 * (1.0 - 2.0 * t + t2);
+    (s, ds)
 }
 
 /// Joint waypoints for a straight TCP line from `from` to `to` (same orientation), equally
@@ -76,7 +82,7 @@ pub fn line_waypoints(
                 break;
             }
         }
-        let s = min_jerk(i as f64 / (n - 1) as f64);
+        let (s, _) = min_jerk(i as f64 / (n - 1) as f64);
         let p = from.translation.vector.lerp(&to.translation.vector, s);
         let target =
             Isometry3::from_parts(Translation3::from(p), from.rotation.slerp(&to.rotation, s));
