@@ -1,5 +1,5 @@
-//! One trial end to end: sample → candidate sweep (IK + clearance) → [dynamics] → a
-//! [`TrialRecord`] with exactly one [`Outcome`].
+//! One trial end to end: sample → candidate sweep (IK + clearance) → dynamics (dynamic
+//! mode) → a [`TrialRecord`] with exactly one [`Outcome`].
 
 use crate::error::{HarnessError, Result};
 use crate::grasp::sampling::TableConfig;

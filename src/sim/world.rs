@@ -18,6 +18,7 @@ use crate::grasp::sampling::{Cylinder, TableConfig};
 use crate::sim::arm::PreparedArm;
 use crate::sim::settings::{FrictionCombine, FrictionModelSetting, PhysicsSettings};
 
+/// Pose and vector conversions at the nalgebra ↔ Rapier border (from [`crate::geometry`]).
 pub use crate::geometry::{
     from_pose as pose_to_iso, from_vector as vec_to_na, to_pose as iso_to_pose,
 };
