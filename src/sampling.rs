@@ -29,7 +29,9 @@ pub struct Cylinder {
     pub held: bool,
 }
 
-fn splitmix64(mut x: u64) -> u64 {
+/// SplitMix64 finaliser: a bijective 64-bit mix (Steele, Lea & Flood 2014), used to derive
+/// per-trial seeds and deterministic sampling keys.
+pub fn splitmix64(mut x: u64) -> u64 {
     x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
     x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
