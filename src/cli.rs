@@ -4,6 +4,10 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
+use crate::analysis::gate::baseline::{Baseline, Entry};
+use crate::analysis::gate::counts::Counts;
+use crate::analysis::gate::verdict::{compare, DEFAULT_ALPHA};
+use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
 use crate::report::read_json;
 use crate::robot::RobotModel;
@@ -103,7 +107,7 @@ pub struct CheckArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "run")]
     pub out: Option<PathBuf>,
     /// Significance level of the one-sided test.
-    #[arg(long, default_value_t = crate::gate::DEFAULT_ALPHA, value_name = "A")]
+    #[arg(long, default_value_t = DEFAULT_ALPHA, value_name = "A")]
     pub alpha: f64,
     /// Also fail if the new success rate is below this (0..1).
     #[arg(long, value_name = "R")]
@@ -131,10 +135,8 @@ pub struct CheckArgs {
 
 /// `check`: returns the exit code (0 pass, 1 regression) or an error (exit 2).
 pub fn check(a: &CheckArgs) -> Result<u8> {
-    use crate::gate::{compare, Baseline, Counts, Entry};
-    let gate_err = |e: crate::gate::GateError| HarnessError::Run(e.to_string());
     let existing = if a.baseline.exists() {
-        Some(Baseline::read(&a.baseline).map_err(gate_err)?)
+        Some(Baseline::read(&a.baseline)?)
     } else if a.write {
         None
     } else {
@@ -146,56 +148,14 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
     };
     let run_dir = match &a.run {
         Some(d) => d.clone(),
-        None => {
-            let scene_path = a.scene.clone().unwrap_or_else(default_scene);
-            let loaded = scene::load(&scene_path, &a.set)?;
-            let entry = existing
-                .as_ref()
-                .and_then(|b| b.entry(&loaded.scene.name, a.mode.as_str()).ok());
-            let (trials, seed) = if a.write {
-                (
-                    a.trials.or(entry.map(|e| e.trials)).unwrap_or(1000),
-                    a.seed.or(entry.map(|e| e.seed)).unwrap_or(1),
-                )
-            } else {
-                let b = existing.as_ref().expect("read above");
-                let e = b
-                    .entry(&loaded.scene.name, a.mode.as_str())
-                    .map_err(gate_err)?;
-                (e.trials, e.seed)
-            };
-            let out = a.out.clone().unwrap_or_else(|| {
-                PathBuf::from("results").join(format!(
-                    "check-{}-{}",
-                    loaded.scene.name,
-                    a.mode.as_str()
-                ))
-            });
-            let args = RunArgs {
-                scene: Some(scene_path),
-                trials,
-                seed,
-                mode: a.mode,
-                threads: a.threads,
-                out: Some(out.clone()),
-                shard: None,
-                resume: false,
-                force: true,
-                set: a.set.clone(),
-                quiet: a.quiet,
-                report: false,
-            };
-            let (cfg, ctx) = prepare_run(&args)?;
-            crate::runner::run(&cfg, &ctx)?;
-            out
-        }
+        None => check_run_now(a, existing.as_ref())?,
     };
     let settings: crate::runner::RunSettings = read_json(&run_dir.join("run.json"))?;
     let summary: crate::report::Summary = read_json(&run_dir.join("summary.json"))?;
     if a.write {
         let mut b = existing.unwrap_or_default();
-        b.upsert(Entry::from_run(&settings, &summary).map_err(gate_err)?);
-        b.write(&a.baseline).map_err(gate_err)?;
+        b.upsert(Entry::from_run(&settings, &summary)?);
+        b.write(&a.baseline)?;
         println!(
             "recorded baseline for scene {} ({}): {}/{} successes, seed {}, in {}",
             settings.scene,
@@ -208,23 +168,56 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
         return Ok(0);
     }
     let b = existing.expect("read above");
-    let entry = b
-        .entry(&settings.scene, settings.mode.as_str())
-        .map_err(gate_err)?;
-    let counts = Counts::from_summary(&summary).map_err(gate_err)?;
-    let verdict = compare(entry, &counts, a.alpha, a.min_rate).map_err(gate_err)?;
-    let changes = entry.changes(&settings).map_err(gate_err)?;
+    let entry = b.entry(&settings.scene, settings.mode.as_str())?;
+    let counts = Counts::from_summary(&summary)?;
+    let verdict = compare(entry, &counts, a.alpha, a.min_rate)?;
+    let changes = entry.changes(&settings)?;
     print!("{}", verdict.report(&changes));
     if let Some(file) = &a.report {
-        let mut runs = Vec::new();
-        if let Some(b) = &a.baseline_run {
-            runs.push(b.clone());
-        }
+        let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
         runs.push(run_dir.clone());
-        crate::html_report::write_report(&runs, file)?;
+        write_report(&runs, file)?;
         println!("report: {}", file.display());
     }
     Ok(verdict.exit_code() as u8)
+}
+
+/// The run of a `check` without `--run`: the scene run now with the baseline entry's trial
+/// count and seed (or, with `--write`, the given or previous ones). Returns its folder.
+fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<PathBuf> {
+    let scene_path = a.scene.clone().unwrap_or_else(default_scene);
+    let loaded = scene::load(&scene_path, &a.set)?;
+    let (trials, seed) = if a.write {
+        let entry = existing.and_then(|b| b.entry(&loaded.scene.name, a.mode.as_str()).ok());
+        (
+            a.trials.or(entry.map(|e| e.trials)).unwrap_or(1000),
+            a.seed.or(entry.map(|e| e.seed)).unwrap_or(1),
+        )
+    } else {
+        let b = existing.expect("read by check");
+        let e = b.entry(&loaded.scene.name, a.mode.as_str())?;
+        (e.trials, e.seed)
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from("results").join(format!("check-{}-{}", loaded.scene.name, a.mode.as_str()))
+    });
+    let args = RunArgs {
+        scene: Some(scene_path),
+        trials,
+        seed,
+        mode: a.mode,
+        threads: a.threads,
+        out: Some(out.clone()),
+        shard: None,
+        resume: false,
+        force: true,
+        set: a.set.clone(),
+        quiet: a.quiet,
+        report: false,
+    };
+    let (cfg, ctx) = prepare_run(&args)?;
+    crate::runner::run(&cfg, &ctx)?;
+    Ok(out)
 }
 
 /// Options of `report`.
@@ -249,9 +242,9 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
     let out = a
         .out
         .clone()
-        .or_else(|| crate::html_report::default_output(&a.runs))
+        .or_else(|| default_output(&a.runs))
         .expect("at least one --run");
-    crate::html_report::write_report(&a.runs, &out)?;
+    write_report(&a.runs, &out)?;
     Ok(out)
 }
 

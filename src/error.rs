@@ -1,6 +1,6 @@
 //! The harness's error type: bad input and I/O failures, each naming where it happened.
 //!
-//! A failed grasp is never an error (it is an [`crate::outcome::Outcome`]); these are the
+//! A failed grasp is never an error (it is an [`crate::trial::Outcome`]); these are the
 //! problems that stop a run before or while it writes, and map to exit code 2.
 
 use std::path::PathBuf;
@@ -43,6 +43,9 @@ pub enum HarnessError {
     /// An existing run folder, baseline or CSV does not fit what was asked.
     #[error("{0}")]
     Run(String),
+    /// The regression gate could not judge (corrupt baseline, no entry, bad run).
+    #[error(transparent)]
+    Gate(#[from] crate::analysis::gate::error::GateError),
     /// The run was interrupted (SIGINT/SIGTERM) after writing the finished trials.
     #[error(
         "interrupted after {done} of {total} trials; finished rows and summary.json were written"

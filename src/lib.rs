@@ -8,6 +8,7 @@
 //! run in parallel with ordered, interrupt-safe output ([`runner`]).
 
 pub mod acceptance;
+pub mod analysis;
 pub mod cli;
 pub mod contact;
 pub mod controller;
@@ -15,9 +16,7 @@ pub mod convert;
 pub mod dynamic_trial;
 pub mod dynamics;
 pub mod error;
-pub mod gate;
 pub mod grasp;
-pub mod html_report;
 pub mod ik;
 pub mod replay;
 pub mod report;

@@ -160,8 +160,10 @@ fn corrupt_baseline_is_an_error() {
 #[test]
 fn committed_baseline_matches_the_default_scene() {
     // The committed baseline must parse and hold entries for the default scene in both modes.
-    let b = grasp_harness::gate::Baseline::read(&repo().join("results/baseline.json"))
-        .expect("committed baseline parses");
+    let b = grasp_harness::analysis::gate::baseline::Baseline::read(
+        &repo().join("results/baseline.json"),
+    )
+    .expect("committed baseline parses");
     for mode in ["dynamic", "kinematic"] {
         let e = b.entry("default", mode).expect("entry");
         let text = std::fs::read_to_string(scene("default.toml")).unwrap();
