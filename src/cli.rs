@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::analysis::gate::baseline::{Baseline, Entry};
 use crate::analysis::gate::counts::Counts;
-use crate::analysis::gate::verdict::{compare, DEFAULT_ALPHA};
+use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
 use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
 use crate::report::read_json;
@@ -134,7 +134,13 @@ pub struct CheckArgs {
 }
 
 /// `check`: returns the exit code (0 pass, 1 regression) or an error (exit 2).
+///
+/// `--alpha` and `--min-rate` are validated before anything is read or run.
 pub fn check(a: &CheckArgs) -> Result<u8> {
+    check_alpha(a.alpha).map_err(|m| HarnessError::arg("--alpha", m))?;
+    if let Some(r) = a.min_rate {
+        check_min_rate(r).map_err(|m| HarnessError::arg("--min-rate", m))?;
+    }
     let existing = if a.baseline.exists() {
         Some(Baseline::read(&a.baseline)?)
     } else if a.write {

@@ -173,3 +173,38 @@ fn committed_baseline_matches_the_default_scene() {
         );
     }
 }
+
+#[test]
+fn bad_alpha_or_min_rate_is_refused_before_any_trial_runs() {
+    let d = tempfile::tempdir().unwrap();
+    // No baseline exists and no --run is given: a check that got past the arguments would
+    // fail on the baseline (or run trials); the argument must be named first.
+    let b = d.path().join("none.json");
+    let out = d.path().join("never");
+    for (arg, value) in [
+        ("--alpha", "0"),
+        ("--alpha", "1"),
+        ("--alpha", "-0.5"),
+        ("--alpha", "NaN"),
+        ("--alpha", "inf"),
+        ("--min-rate", "1.5"),
+        ("--min-rate", "-0.1"),
+        ("--min-rate", "NaN"),
+    ] {
+        let o = harness(&[
+            "check",
+            "--baseline",
+            b.to_str().unwrap(),
+            "--write",
+            "--trials",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            &format!("{arg}={value}"),
+        ]);
+        assert_bad_input(&o, &[&format!("argument {arg}: must be in")]);
+        assert!(!out.exists(), "{arg} {value}: a trial ran");
+        assert!(!b.exists(), "{arg} {value}: a baseline was written");
+    }
+}
