@@ -254,6 +254,14 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
     Ok(out)
 }
 
+/// `run --report`: writes `report.html` of the run in `out_dir` (finished or interrupted)
+/// into that folder and returns its path.
+pub fn run_report(out_dir: &Path) -> Result<PathBuf> {
+    let out = out_dir.join("report.html");
+    write_report(&[out_dir.to_path_buf()], &out)?;
+    Ok(out)
+}
+
 /// Options of `merge`.
 #[derive(Debug, Args)]
 pub struct MergeArgs {

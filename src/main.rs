@@ -61,16 +61,28 @@ fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
     let _ = grasp_harness::runner::interrupt_flag();
     let result = grasp_harness::runner::run(&cfg, &ctx);
     let summary_path = cfg.out.join("summary.json");
-    match result {
-        Ok(summary) => {
-            print!("{}", summary.human());
-            println!(
-                "wrote {} and {}",
-                cfg.out.join("trials.csv").display(),
-                summary_path.display()
-            );
-            Ok(ExitCode::SUCCESS)
+    let summary = match result {
+        Ok(summary) => summary,
+        Err(e @ HarnessError::Interrupted { .. }) => {
+            // The finished trials are written: report what is there, then say interrupted.
+            if r.report {
+                match cli::run_report(&cfg.out) {
+                    Ok(path) => eprintln!("wrote {} (of the trials written)", path.display()),
+                    Err(re) => eprintln!("error: no report: {re}"),
+                }
+            }
+            return Err(e);
         }
-        Err(e) => Err(e),
+        Err(e) => return Err(e),
+    };
+    print!("{}", summary.human());
+    println!(
+        "wrote {} and {}",
+        cfg.out.join("trials.csv").display(),
+        summary_path.display()
+    );
+    if r.report {
+        println!("wrote {}", cli::run_report(&cfg.out)?.display());
     }
+    Ok(ExitCode::SUCCESS)
 }

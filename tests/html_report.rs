@@ -527,3 +527,67 @@ fn page_renders_in_headless_chromium() {
     }
     assert!(colours.len() > 10, "blank page: {} colours", colours.len());
 }
+
+#[test]
+fn run_with_report_writes_report_html_into_the_output_folder() {
+    let d = scratch("run-report");
+    let out = d.join("kin");
+    let o = harness(&[
+        "--scene",
+        scene("default.toml").to_str().unwrap(),
+        "--mode",
+        "kinematic",
+        "--trials",
+        "50",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--report",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let page = out.join("report.html");
+    let html = std::fs::read_to_string(&page).expect("run --report writes report.html");
+    assert!(html.contains("<svg"), "the page has plots");
+    assert!(
+        stdout(&o).contains(page.to_str().unwrap()),
+        "{}",
+        stdout(&o)
+    );
+    assert_eq!(bins_json(&html)["runs"][0]["trials"], 50);
+}
+
+#[test]
+fn interrupted_run_with_report_reports_the_trials_written() {
+    use std::time::{Duration, Instant};
+    let d = scratch("run-report-int");
+    let out = d.join("dyn");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_grasp-harness"))
+        .args(["--scene", scene("default.toml").to_str().unwrap()])
+        .args(["--mode", "dynamic", "--trials", "400", "--threads", "1"])
+        .args(["--out", out.to_str().unwrap(), "--quiet", "--report"])
+        .current_dir(repo())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while std::fs::read_to_string(out.join("trials.csv")).map_or(0, |t| t.lines().count()) < 4 {
+        assert!(child.try_wait().unwrap().is_none(), "finished too early");
+        assert!(start.elapsed() < Duration::from_secs(120), "no rows");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let html = std::fs::read_to_string(out.join("report.html")).expect("report.html written");
+    assert!(html.contains("<svg") && html.contains("INTERRUPTED / incomplete"));
+    let rows = std::fs::read_to_string(out.join("trials.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(bins_json(&html)["runs"][0]["trials"], rows as u64);
+}
