@@ -103,8 +103,13 @@ pub struct CheckArgs {
     /// Worker threads for a run made now (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder of a run made now (default: results/check-<scene>-<mode>, overwritten).
-    #[arg(long, value_name = "DIR", conflicts_with = "run")]
+    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`, overwritten).
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with = "run",
+        help = "Output folder of a run made now (default: results/check-<scene>-<mode>, overwritten)"
+    )]
     pub out: Option<PathBuf>,
     /// Significance level of the one-sided test.
     #[arg(long, default_value_t = DEFAULT_ALPHA, value_name = "A")]
@@ -308,8 +313,13 @@ pub struct RunArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder (default: results/<scene>-<seed>-<trials>, with -kinematic appended in kinematic mode).
-    #[arg(long, value_name = "DIR")]
+    /// Output folder (default: `results/<scene>-<seed>-<trials>`, with -kinematic appended in
+    /// kinematic mode).
+    #[arg(
+        long,
+        value_name = "DIR",
+        help = "Output folder (default: results/<scene>-<seed>-<trials>, with -kinematic appended in kinematic mode)"
+    )]
     pub out: Option<PathBuf>,
     /// Run only shard I of N (0-based): trials [I*T/N, (I+1)*T/N). Merge shards with `merge`.
     #[arg(long, value_name = "I/N")]

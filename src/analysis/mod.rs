@@ -4,7 +4,7 @@
 //! Layout (one job per module, imports point one way: `report` and `gate` use `stats` and
 //! `format`, never each other):
 //! - [`stats`]: exact one-sided binomial / hypergeometric / Fisher tails.
-//! - [`format`]: how numbers and text are printed in the gate's report and the page.
+//! - [`format`](mod@format): how numbers and text are printed in the gate's report and the page.
 //! - [`gate`]: the baseline file, the settings diff, the verdict and its text report.
 //! - [`report`]: the self-contained HTML page of one run or several side by side.
 

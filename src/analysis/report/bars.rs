@@ -1,4 +1,4 @@
-//! The three count plots, each a [`grouped_bars`] chart: the outcome breakdown, the
+//! The three count plots, each a `plots::grouped_bars` chart: the outcome breakdown, the
 //! accepted candidate of the sweep, and the reasons candidates were rejected.
 
 use std::fmt::Write as _;
