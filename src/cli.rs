@@ -7,6 +7,10 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
+use crate::analysis::gate::baseline::{Baseline, Entry};
+use crate::analysis::gate::counts::Counts;
+use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
+use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
 use crate::run::record::Mode;
 use crate::run::runner::{RunConfig, Shard};
@@ -102,11 +106,16 @@ pub struct CheckArgs {
     /// Worker threads for a run made now (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder of a run made now (default: results/check-<scene>-<mode>, overwritten).
-    #[arg(long, value_name = "DIR", conflicts_with = "run")]
+    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`, overwritten).
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with = "run",
+        help = "Output folder of a run made now (default: results/check-<scene>-<mode>, overwritten)"
+    )]
     pub out: Option<PathBuf>,
     /// Significance level of the one-sided test.
-    #[arg(long, default_value_t = crate::gate::DEFAULT_ALPHA, value_name = "A")]
+    #[arg(long, default_value_t = DEFAULT_ALPHA, value_name = "A")]
     pub alpha: f64,
     /// Also fail if the new success rate is below this (0..1).
     #[arg(long, value_name = "R")]
@@ -133,11 +142,15 @@ pub struct CheckArgs {
 }
 
 /// `check`: returns the exit code (0 pass, 1 regression) or an error (exit 2).
+///
+/// `--alpha` and `--min-rate` are validated before anything is read or run.
 pub fn check(a: &CheckArgs) -> Result<u8> {
-    use crate::gate::{compare, Baseline, Counts, Entry};
-    let gate_err = |e: crate::gate::GateError| HarnessError::Run(e.to_string());
+    check_alpha(a.alpha).map_err(|m| HarnessError::arg("--alpha", m))?;
+    if let Some(r) = a.min_rate {
+        check_min_rate(r).map_err(|m| HarnessError::arg("--min-rate", m))?;
+    }
     let existing = if a.baseline.exists() {
-        Some(Baseline::read(&a.baseline).map_err(gate_err)?)
+        Some(Baseline::read(&a.baseline)?)
     } else if a.write {
         None
     } else {
@@ -149,56 +162,14 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
     };
     let run_dir = match &a.run {
         Some(d) => d.clone(),
-        None => {
-            let scene_path = a.scene.clone().unwrap_or_else(default_scene);
-            let loaded = scene::load(&scene_path, &a.set)?;
-            let entry = existing
-                .as_ref()
-                .and_then(|b| b.entry(&loaded.scene.name, a.mode.as_str()).ok());
-            let (trials, seed) = if a.write {
-                (
-                    a.trials.or(entry.map(|e| e.trials)).unwrap_or(1000),
-                    a.seed.or(entry.map(|e| e.seed)).unwrap_or(1),
-                )
-            } else {
-                let b = existing.as_ref().expect("read above");
-                let e = b
-                    .entry(&loaded.scene.name, a.mode.as_str())
-                    .map_err(gate_err)?;
-                (e.trials, e.seed)
-            };
-            let out = a.out.clone().unwrap_or_else(|| {
-                PathBuf::from("results").join(format!(
-                    "check-{}-{}",
-                    loaded.scene.name,
-                    a.mode.as_str()
-                ))
-            });
-            let args = RunArgs {
-                scene: Some(scene_path),
-                trials,
-                seed,
-                mode: a.mode,
-                threads: a.threads,
-                out: Some(out.clone()),
-                shard: None,
-                resume: false,
-                force: true,
-                set: a.set.clone(),
-                quiet: a.quiet,
-                report: false,
-            };
-            let (cfg, ctx) = prepare_run(&args)?;
-            crate::run::runner::run(&cfg, &ctx)?;
-            out
-        }
+        None => check_run_now(a, existing.as_ref())?,
     };
     let settings: crate::run::runner::RunSettings = read_json(&run_dir.join("run.json"))?;
     let summary: crate::run::summary::Summary = read_json(&run_dir.join("summary.json"))?;
     if a.write {
         let mut b = existing.unwrap_or_default();
-        b.upsert(Entry::from_run(&settings, &summary).map_err(gate_err)?);
-        b.write(&a.baseline).map_err(gate_err)?;
+        b.upsert(Entry::from_run(&settings, &summary)?);
+        b.write(&a.baseline)?;
         println!(
             "recorded baseline for scene {} ({}): {}/{} successes, seed {}, in {}",
             settings.scene,
@@ -211,23 +182,56 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
         return Ok(0);
     }
     let b = existing.expect("read above");
-    let entry = b
-        .entry(&settings.scene, settings.mode.as_str())
-        .map_err(gate_err)?;
-    let counts = Counts::from_summary(&summary).map_err(gate_err)?;
-    let verdict = compare(entry, &counts, a.alpha, a.min_rate).map_err(gate_err)?;
-    let changes = entry.changes(&settings).map_err(gate_err)?;
+    let entry = b.entry(&settings.scene, settings.mode.as_str())?;
+    let counts = Counts::from_summary(&summary)?;
+    let verdict = compare(entry, &counts, a.alpha, a.min_rate)?;
+    let changes = entry.changes(&settings)?;
     print!("{}", verdict.report(&changes));
     if let Some(file) = &a.report {
-        let mut runs = Vec::new();
-        if let Some(b) = &a.baseline_run {
-            runs.push(b.clone());
-        }
+        let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
         runs.push(run_dir.clone());
-        crate::html_report::write_report(&runs, file)?;
+        write_report(&runs, file)?;
         println!("report: {}", file.display());
     }
     Ok(verdict.exit_code() as u8)
+}
+
+/// The run of a `check` without `--run`: the scene run now with the baseline entry's trial
+/// count and seed (or, with `--write`, the given or previous ones). Returns its folder.
+fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<PathBuf> {
+    let scene_path = a.scene.clone().unwrap_or_else(default_scene);
+    let loaded = scene::load(&scene_path, &a.set)?;
+    let (trials, seed) = if a.write {
+        let entry = existing.and_then(|b| b.entry(&loaded.scene.name, a.mode.as_str()).ok());
+        (
+            a.trials.or(entry.map(|e| e.trials)).unwrap_or(1000),
+            a.seed.or(entry.map(|e| e.seed)).unwrap_or(1),
+        )
+    } else {
+        let b = existing.expect("read by check");
+        let e = b.entry(&loaded.scene.name, a.mode.as_str())?;
+        (e.trials, e.seed)
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from("results").join(format!("check-{}-{}", loaded.scene.name, a.mode.as_str()))
+    });
+    let args = RunArgs {
+        scene: Some(scene_path),
+        trials,
+        seed,
+        mode: a.mode,
+        threads: a.threads,
+        out: Some(out.clone()),
+        shard: None,
+        resume: false,
+        force: true,
+        set: a.set.clone(),
+        quiet: a.quiet,
+        report: false,
+    };
+    let (cfg, ctx) = prepare_run(&args)?;
+    crate::run::runner::run(&cfg, &ctx)?;
+    Ok(out)
 }
 
 /// Options of `report`.
@@ -252,9 +256,17 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
     let out = a
         .out
         .clone()
-        .or_else(|| crate::html_report::default_output(&a.runs))
+        .or_else(|| default_output(&a.runs))
         .expect("at least one --run");
-    crate::html_report::write_report(&a.runs, &out)?;
+    write_report(&a.runs, &out)?;
+    Ok(out)
+}
+
+/// `run --report`: writes `report.html` of the run in `out_dir` (finished or interrupted)
+/// into that folder and returns its path.
+pub fn run_report(out_dir: &Path) -> Result<PathBuf> {
+    let out = out_dir.join("report.html");
+    write_report(&[out_dir.to_path_buf()], &out)?;
     Ok(out)
 }
 
@@ -304,8 +316,13 @@ pub struct RunArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder (default: results/<scene>-<seed>-<trials>, with -kinematic appended in kinematic mode).
-    #[arg(long, value_name = "DIR")]
+    /// Output folder (default: `results/<scene>-<seed>-<trials>`, with -kinematic appended in
+    /// kinematic mode).
+    #[arg(
+        long,
+        value_name = "DIR",
+        help = "Output folder (default: results/<scene>-<seed>-<trials>, with -kinematic appended in kinematic mode)"
+    )]
     pub out: Option<PathBuf>,
     /// Run only shard I of N (0-based): trials [I*T/N, (I+1)*T/N). Merge shards with `merge`.
     #[arg(long, value_name = "I/N")]

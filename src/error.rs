@@ -43,6 +43,9 @@ pub enum HarnessError {
     /// An existing run folder, baseline or CSV does not fit what was asked.
     #[error("{0}")]
     Run(String),
+    /// The regression gate could not judge (corrupt baseline, no entry, bad run).
+    #[error(transparent)]
+    Gate(#[from] crate::analysis::gate::error::GateError),
     /// The run was interrupted (SIGINT/SIGTERM) after writing the finished trials.
     #[error(
         "interrupted after {done} of {total} trials; finished rows and summary.json were written"

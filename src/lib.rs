@@ -10,14 +10,13 @@
 //! nalgebra ↔ glam border in [`geometry`]) → one [`outcome::Outcome`] in a
 //! [`run::record::TrialRecord`] ([`run::trial`]) → ordered, interrupt-safe CSV rows and a
 //! summary ([`run::runner`]) → statistics, the regression gate and the HTML report
-//! (`analysis`). [`cli`] turns arguments into these calls.
+//! ([`analysis`]). [`cli`] turns arguments into these calls.
 
+pub mod analysis;
 pub mod cli;
 pub mod error;
-pub mod gate;
 pub mod geometry;
 pub mod grasp;
-pub mod html_report;
 pub mod outcome;
 pub mod robot;
 pub mod run;

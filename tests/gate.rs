@@ -160,8 +160,10 @@ fn corrupt_baseline_is_an_error() {
 #[test]
 fn committed_baseline_matches_the_default_scene() {
     // The committed baseline must parse and hold entries for the default scene in both modes.
-    let b = grasp_harness::gate::Baseline::read(&repo().join("results/baseline.json"))
-        .expect("committed baseline parses");
+    let b = grasp_harness::analysis::gate::baseline::Baseline::read(
+        &repo().join("results/baseline.json"),
+    )
+    .expect("committed baseline parses");
     for mode in ["dynamic", "kinematic"] {
         let e = b.entry("default", mode).expect("entry");
         let text = std::fs::read_to_string(scene("default.toml")).unwrap();
@@ -169,5 +171,40 @@ fn committed_baseline_matches_the_default_scene() {
             e.scene_text, text,
             "results/baseline.json is stale for {mode}: regenerate it (README) and review the diff"
         );
+    }
+}
+
+#[test]
+fn bad_alpha_or_min_rate_is_refused_before_any_trial_runs() {
+    let d = tempfile::tempdir().unwrap();
+    // No baseline exists and no --run is given: a check that got past the arguments would
+    // fail on the baseline (or run trials); the argument must be named first.
+    let b = d.path().join("none.json");
+    let out = d.path().join("never");
+    for (arg, value) in [
+        ("--alpha", "0"),
+        ("--alpha", "1"),
+        ("--alpha", "-0.5"),
+        ("--alpha", "NaN"),
+        ("--alpha", "inf"),
+        ("--min-rate", "1.5"),
+        ("--min-rate", "-0.1"),
+        ("--min-rate", "NaN"),
+    ] {
+        let o = harness(&[
+            "check",
+            "--baseline",
+            b.to_str().unwrap(),
+            "--write",
+            "--trials",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            &format!("{arg}={value}"),
+        ]);
+        assert_bad_input(&o, &[&format!("argument {arg}: must be in")]);
+        assert!(!out.exists(), "{arg} {value}: a trial ran");
+        assert!(!b.exists(), "{arg} {value}: a baseline was written");
     }
 }
