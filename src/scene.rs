@@ -17,7 +17,7 @@ use crate::robot::model::RobotConfig;
 use crate::sim::motion::MotionConfig;
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::Thresholds;
-use crate::validate::{finite, non_negative, positive};
+use crate::validate::{finite, positive};
 
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
@@ -293,27 +293,9 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.ik.validate()?;
     s.acceptance.validate()?;
 
-    let m = &s.motion;
-    positive("motion.pregrasp", m.pregrasp)?;
-    positive("motion.approach", m.approach)?;
-    positive("motion.close", m.close)?;
-    non_negative("motion.lift", m.lift)?;
-    non_negative("motion.hold", m.hold)?;
-    non_negative("motion.lift_height", m.lift_height)?;
-    if m.line_waypoints < 2 {
-        return Err(format!(
-            "motion.line_waypoints: must be >= 2, got {}",
-            m.line_waypoints
-        ));
-    }
-
-    let o = &s.outcome;
-    positive("outcome.reach_pos", o.reach_pos)?;
-    positive("outcome.reach_rot_deg", o.reach_rot_deg)?;
-    positive("outcome.knock_shift", o.knock_shift)?;
-    positive("outcome.knock_tilt_deg", o.knock_tilt_deg)?;
-    positive("outcome.contact_distance", o.contact_distance)?;
-    non_negative("outcome.lift_min", o.lift_min)?;
+    s.motion.validate()?;
+    s.outcome.validate()?;
+    check_step_count(&s.motion, &s.physics)?;
     s.physics.validate().map_err(|m| {
         if m.starts_with("physics.") {
             m
@@ -347,6 +329,23 @@ fn unique_names(
         return Err(format!(
             "robot.finger_links: both fingers name link `{}`; name the two finger links",
             links[0]
+        ));
+    }
+    Ok(())
+}
+
+/// Most physics steps one dynamic trial may take (about 45 s of computing at 44 µs a step):
+/// a time step far below the motion's durations would otherwise run a trial for hours.
+pub const MAX_STEPS_PER_TRIAL: u64 = 1_000_000;
+
+/// The motion's total duration at `physics.dt` stays within [`MAX_STEPS_PER_TRIAL`].
+fn check_step_count(m: &MotionConfig, p: &PhysicsSettings) -> std::result::Result<(), String> {
+    let total = m.pregrasp + m.approach + m.close + m.lift + m.hold;
+    let steps = (total / p.dt).ceil();
+    if steps > MAX_STEPS_PER_TRIAL as f64 {
+        return Err(format!(
+            "physics.dt: a trial of {total} s (the motion.* durations) would take {steps:.0} steps at dt = {} s, more than the bound {MAX_STEPS_PER_TRIAL}",
+            p.dt
         ));
     }
     Ok(())

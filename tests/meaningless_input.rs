@@ -96,3 +96,15 @@ fn sweep_counts_have_an_upper_bound() {
     let o = run_with("default.toml", &["sweep.angle_count=10000000000"]);
     assert_bad_input(&o, &["sweep.angle_count", "at most 1000"]);
 }
+
+#[test]
+fn line_waypoints_have_an_upper_bound() {
+    let o = run_with("default.toml", &["motion.line_waypoints=1000000000000"]);
+    assert_bad_input(&o, &["motion.line_waypoints", "at most 1000"]);
+}
+
+#[test]
+fn a_time_step_that_would_run_a_trial_for_hours() {
+    let o = run_with("default.toml", &["physics.dt=1e-9"]);
+    assert_bad_input(&o, &["physics.dt", "steps", "1000000"]);
+}

@@ -8,6 +8,7 @@ use crate::grasp::sampling::Cylinder;
 use crate::grasp::seed::GraspCandidate;
 use crate::robot::ik::{self, IkParams, IkSolution};
 use crate::robot::model::RobotModel;
+use crate::validate::{at_most, non_negative, positive};
 
 /// Motion phases (SPEC §2.4), seconds, and the lift height.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,6 +28,34 @@ pub struct MotionConfig {
     pub lift_height: f64,
     /// Joint waypoints (IK solves) along each straight TCP line.
     pub line_waypoints: usize,
+}
+
+/// Most IK waypoints a straight TCP line may have (`motion.line_waypoints`): each is an IK
+/// solve in every dynamic trial.
+pub const MAX_LINE_WAYPOINTS: usize = 1000;
+
+impl MotionConfig {
+    /// Checks the durations, the lift height and the waypoint count (2..=[`MAX_LINE_WAYPOINTS`]);
+    /// messages name `motion.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        positive("motion.pregrasp", self.pregrasp)?;
+        positive("motion.approach", self.approach)?;
+        positive("motion.close", self.close)?;
+        non_negative("motion.lift", self.lift)?;
+        non_negative("motion.hold", self.hold)?;
+        non_negative("motion.lift_height", self.lift_height)?;
+        if self.line_waypoints < 2 {
+            return Err(format!(
+                "motion.line_waypoints: must be >= 2, got {}",
+                self.line_waypoints
+            ));
+        }
+        at_most(
+            "motion.line_waypoints",
+            self.line_waypoints as u64,
+            MAX_LINE_WAYPOINTS as u64,
+        )
+    }
 }
 
 /// The joint-space motion of one trial, computed by the caller's IK.

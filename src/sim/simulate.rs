@@ -13,6 +13,7 @@ use crate::sim::controller::{self, Controller, JointRef, Phase};
 use crate::sim::motion::{MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
+use crate::validate::{non_negative, positive};
 
 /// Decision thresholds, SPEC §3 (the scene's `[outcome]` section).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -30,6 +31,19 @@ pub struct Thresholds {
     pub contact_distance: f64,
     /// Min cylinder centroid rise after hold (m). 0.08.
     pub lift_min: f64,
+}
+
+impl Thresholds {
+    /// Checks every threshold is a finite positive number (`lift_min` may be 0); messages
+    /// name `outcome.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        positive("outcome.reach_pos", self.reach_pos)?;
+        positive("outcome.reach_rot_deg", self.reach_rot_deg)?;
+        positive("outcome.knock_shift", self.knock_shift)?;
+        positive("outcome.knock_tilt_deg", self.knock_tilt_deg)?;
+        positive("outcome.contact_distance", self.contact_distance)?;
+        non_negative("outcome.lift_min", self.lift_min)
+    }
 }
 
 impl Default for Thresholds {
