@@ -6,9 +6,9 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::error::{HarnessError, Result};
 use crate::robot::model::RobotModel;
+use crate::run::files::read_json;
 use crate::run::record::Mode;
 use crate::run::runner::{RunConfig, Shard};
-use crate::run::summary::read_json;
 use crate::run::trial::TrialContext;
 use crate::scene;
 

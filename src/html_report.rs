@@ -34,9 +34,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
+use crate::run::files::read_json;
 use crate::run::record::{Mode, TrialRecord};
 use crate::run::runner::RunSettings;
-use crate::run::summary::{read_json, wilson, Summary, Tally, VERSION, Z95};
+use crate::run::summary::{wilson, Summary, Tally, VERSION, Z95};
 
 /// Most trial positions drawn on one outcome map; larger runs are sampled.
 pub const MAP_POINT_LIMIT: usize = 20_000;

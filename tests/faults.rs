@@ -7,7 +7,7 @@ use common::*;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use grasp_harness::run::runner::read_rows;
+use grasp_harness::run::csv::read_rows;
 
 /// A tiny tmpfs of `size`, unmounted on drop. None (with the reason printed) where mounting
 /// is not allowed; under CI (`CI=true`, root) it must work.

@@ -3,7 +3,7 @@
 mod common;
 use common::*;
 
-use grasp_harness::run::runner::read_rows;
+use grasp_harness::run::csv::read_rows;
 
 fn run_kinematic(
     scene_name: &str,

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use grasp_harness::run::runner::read_rows;
+use grasp_harness::run::csv::read_rows;
 
 fn run_args(out: &Path, mode: &str, trials: &str, extra: &[&str]) -> Vec<String> {
     let mut v: Vec<String> = ["--mode", mode, "--trials", trials, "--quiet", "--out"]

@@ -1,6 +1,8 @@
 //! Trials and runs: the CSV record, one trial end to end, the parallel runner with its
 //! ordered output, summaries, shards and replay.
 
+pub mod csv;
+pub mod files;
 pub mod record;
 pub mod replay;
 pub mod runner;

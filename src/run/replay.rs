@@ -8,8 +8,9 @@ use std::path::Path;
 
 use crate::error::{HarnessError, Result};
 use crate::robot::model::RobotModel;
+use crate::run::csv::{csv_rows, read_rows};
 use crate::run::record::Mode;
-use crate::run::runner::{csv_rows, read_rows, RunSettings};
+use crate::run::runner::RunSettings;
 use crate::run::trial::TrialContext;
 use crate::scene;
 use crate::sim::simulate::StepSample;

@@ -7,7 +7,7 @@
 
 use std::io::{IsTerminal, Seek, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -16,8 +16,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
+use crate::run::csv::{csv_header, csv_rows, read_rows};
+use crate::run::files::write_json_atomic;
 use crate::run::record::{Mode, TrialRecord};
-use crate::run::summary::{write_json_atomic, Summary, Tally, VERSION};
+use crate::run::summary::{Summary, Tally, VERSION};
 use crate::run::trial::TrialContext;
 use crate::scene::LoadedScene;
 
@@ -123,70 +125,6 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
         f
     })
     .clone()
-}
-
-/// The CSV header line of `trials.csv`.
-pub fn csv_header() -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    // Serialize a dummy record only to get the header from the struct's field names.
-    let mut rec = crate::run::record::base_record(
-        0,
-        0,
-        &crate::grasp::sampling::Cylinder {
-            center: nalgebra::Point3::origin(),
-            axis: nalgebra::Vector3::z_axis(),
-            radius: 0.0,
-            height: 0.0,
-            mass: 0.0,
-            held: false,
-        },
-        &crate::grasp::sweep::SweepResult {
-            accepted: None,
-            tried: 0,
-            rejections: [0; 5],
-            log: Vec::new(),
-        },
-    );
-    rec.unstable_reason = None;
-    w.serialize(&rec).expect("in-memory CSV");
-    let bytes = w.into_inner().expect("in-memory CSV");
-    let end = bytes.iter().position(|b| *b == b'\n').expect("header line") + 1;
-    bytes[..end].to_vec()
-}
-
-/// Serialises records as CSV rows (no header).
-pub fn csv_rows(records: &[TrialRecord]) -> Vec<u8> {
-    let mut w = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(Vec::new());
-    for r in records {
-        w.serialize(r).expect("in-memory CSV");
-    }
-    w.into_inner().expect("in-memory CSV")
-}
-
-/// Reads the complete rows of a `trials.csv`, returning the records and the byte length
-/// of the whole rows (a torn last line is excluded).
-pub fn read_rows(path: &Path) -> Result<(Vec<TrialRecord>, u64)> {
-    let bytes = std::fs::read(path).map_err(|e| HarnessError::io(path, "reading", e))?;
-    let whole = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1);
-    let header = csv_header();
-    if whole < header.len() || bytes[..header.len()] != header[..] {
-        return Err(HarnessError::Run(format!(
-            "{}: not a trials.csv of this harness version (header differs)",
-            path.display()
-        )));
-    }
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .from_reader(&bytes[..whole]);
-    let mut out = Vec::new();
-    for (i, r) in rdr.deserialize::<TrialRecord>().enumerate() {
-        out.push(
-            r.map_err(|e| HarnessError::Run(format!("{}: row {}: {e}", path.display(), i + 1)))?,
-        );
-    }
-    Ok((out, whole as u64))
 }
 
 fn settings_of(cfg: &RunConfig) -> Result<RunSettings> {

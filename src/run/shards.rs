@@ -5,8 +5,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{HarnessError, Result};
-use crate::run::runner::{csv_header, read_rows, RunSettings};
-use crate::run::summary::{read_json, write_json_atomic, Summary, Tally};
+use crate::run::csv::{csv_header, read_rows};
+use crate::run::files::{read_json, write_json_atomic};
+use crate::run::runner::RunSettings;
+use crate::run::summary::{Summary, Tally};
 
 /// Merges the shard folders `dirs` into `out`. Returns the merged summary.
 pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {

@@ -1,13 +1,11 @@
-//! Per-trial rows and the run summary: the Wilson interval, outcome and candidate counts,
-//! folded incrementally so memory does not grow with the number of trials.
+//! The run summary (`summary.json`): outcome, candidate and rejection counts folded
+//! incrementally from trial records (memory does not grow with the number of trials), the
+//! Wilson interval of the success rate, and the terminal rendering.
 
 use std::collections::BTreeMap;
-use std::io::Write;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{HarnessError, Result};
 use crate::grasp::acceptance::Rejection;
 use crate::outcome::Outcome;
 use crate::run::record::TrialRecord;
@@ -290,36 +288,6 @@ impl Summary {
         ));
         s
     }
-}
-
-/// Reads a JSON file written by this harness (run.json, summary.json).
-pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading", e))?;
-    serde_json::from_str(&text).map_err(|e| {
-        HarnessError::Run(format!(
-            "{}: not a valid file of this harness: {e}",
-            path.display()
-        ))
-    })
-}
-
-/// Writes `value` as pretty JSON to `path` atomically: a temporary file in the same folder,
-/// flushed and synced, then renamed over the target.
-pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let tmp = path.with_extension("json.tmp");
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| HarnessError::Run(format!("{}: {e}", path.display())))?;
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.write_all(b"\n")?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        HarnessError::io(path, "writing", e)
-    })
 }
 
 #[cfg(test)]
