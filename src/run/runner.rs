@@ -1,13 +1,15 @@
-//! Many trials: parallel on a rayon pool, rows written in trial order as chunks finish,
-//! the summary folded incrementally, progress, interrupts, resume and shards.
+//! Runs many trials of one scene into a run folder: parallel on a rayon pool, rows written
+//! in trial order as chunks finish, the summary folded incrementally, with progress,
+//! interrupts and resume. Also the run's identity ([`RunSettings`]) and its [`Shard`].
 //!
 //! Memory is bounded by the chunk size, not the number of trials. Each chunk's rows are
 //! written with a single `write` call and flushed, so an interrupted or killed run leaves
 //! only whole rows (a torn tail from a crash mid-write is cut off by `--resume`).
 
 use std::io::{IsTerminal, Seek, Write};
+use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -17,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
 use crate::run::csv::{csv_header, csv_rows, read_rows};
-use crate::run::files::write_json_atomic;
+use crate::run::files::{write_json_atomic, RunFolder};
 use crate::run::record::{Mode, TrialRecord};
 use crate::run::summary::{Summary, Tally, VERSION};
 use crate::run::trial::TrialContext;
@@ -89,6 +91,53 @@ pub struct RunSettings {
     pub shard: Option<Shard>,
 }
 
+impl RunSettings {
+    /// What differs from `self` (the recorded, older settings) to `new`, one phrase each,
+    /// old value first: `"harness version 0.1.0 vs 0.2.0"`, `"scene file contents"`,
+    /// `"URDF contents"`, `"overrides [..] vs [..]"`, `"seed 4 vs 9"`, `"trials 10 vs 20"`,
+    /// `"mode dynamic vs kinematic"`, `"shard"`, in that order. The scene file path is
+    /// listed (`"scene file a vs b"`) only when nothing else differs: a moved but unchanged
+    /// scene file. The scene name is never listed (it comes from the scene text).
+    ///
+    /// Equal settings give an empty list. This is the run-side comparison that `--resume`
+    /// reports; it compares texts whole, not scene fields one by one.
+    pub fn differences(&self, new: &RunSettings) -> Vec<String> {
+        let (a, b) = (self, new);
+        let mut d = Vec::new();
+        if a.harness_version != b.harness_version {
+            d.push(format!(
+                "harness version {} vs {}",
+                a.harness_version, b.harness_version
+            ));
+        }
+        if a.scene_text != b.scene_text {
+            d.push("scene file contents".into());
+        }
+        if a.urdf_text != b.urdf_text {
+            d.push("URDF contents".into());
+        }
+        if a.overrides != b.overrides {
+            d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
+        }
+        if a.seed != b.seed {
+            d.push(format!("seed {} vs {}", a.seed, b.seed));
+        }
+        if a.trials != b.trials {
+            d.push(format!("trials {} vs {}", a.trials, b.trials));
+        }
+        if a.mode != b.mode {
+            d.push(format!("mode {} vs {}", a.mode.as_str(), b.mode.as_str()));
+        }
+        if a.shard != b.shard {
+            d.push("shard".into());
+        }
+        if a.scene_file != b.scene_file && d.is_empty() {
+            d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
+        }
+        d
+    }
+}
+
 /// A validated run request.
 pub struct RunConfig {
     /// The scene.
@@ -127,6 +176,7 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
     .clone()
 }
 
+/// The settings of `cfg`, with the text of the URDF its scene uses.
 fn settings_of(cfg: &RunConfig) -> Result<RunSettings> {
     let urdf_path = cfg.scene.urdf_path();
     let urdf_text = std::fs::read_to_string(&urdf_path)
@@ -146,89 +196,152 @@ fn settings_of(cfg: &RunConfig) -> Result<RunSettings> {
 }
 
 /// Runs the trials of `cfg` with `ctx`, writing `trials.csv`, `run.json` and `summary.json`.
+///
+/// A fresh run refuses a folder that already holds one unless `cfg.force`; `cfg.resume`
+/// continues one made with the same settings. `summary.json` is written even when the run
+/// fails or is interrupted, and then describes the rows written; an interrupt is
+/// [`HarnessError::Interrupted`].
 pub fn run(cfg: &RunConfig, ctx: &TrialContext) -> Result<Summary> {
     let settings = settings_of(cfg)?;
-    let out = &cfg.out;
-    let csv_path = out.join("trials.csv");
-    let run_path = out.join("run.json");
-    let summary_path = out.join("summary.json");
-    std::fs::create_dir_all(out).map_err(|e| HarnessError::io(out, "creating output folder", e))?;
-
+    let folder = RunFolder::new(&cfg.out);
+    folder.create_dir()?;
     let range = cfg.shard.map_or(0..cfg.trials, |s| s.range(cfg.trials));
     let mut tally = Tally::new(1 + ctx.scene.sweep.angle_count + ctx.scene.sweep.radii.len());
-    let mut start = range.start;
+    let (mut rows, start) = open_rows(cfg, &folder, &settings, range.start, &mut tally)?;
+    let mut summary = new_summary(cfg, ctx);
 
-    let existing = run_path.exists() || csv_path.exists();
-    let mut file;
-    if existing && cfg.resume {
-        let old: RunSettings = std::fs::read_to_string(&run_path)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .ok_or_else(|| {
-                HarnessError::Run(format!(
-                    "{}: no readable run.json to resume from",
-                    out.display()
-                ))
-            })?;
-        if old != settings {
-            return Err(HarnessError::Run(format!(
-                "{}: holds a run with different settings ({}); --resume needs the same scene, overrides, seed, trials, mode and shard, or use --force to start over",
-                out.display(),
-                differences(&old, &settings).join(", ")
-            )));
-        }
-        let (rows, whole) = read_rows(&csv_path)?;
-        for r in &rows {
-            tally.add(r);
-        }
-        start = range.start + rows.len() as u64;
-        if let Some(last) = rows.last() {
-            if last.trial + 1 != start {
-                return Err(HarnessError::Run(format!(
-                    "{}: rows are not the trials of this run in order",
-                    csv_path.display()
-                )));
-            }
-        }
-        file = std::fs::OpenOptions::new()
-            .write(true)
-            .open(&csv_path)
-            .map_err(|e| HarnessError::io(&csv_path, "opening", e))?;
-        file.set_len(whole)
-            .map_err(|e| HarnessError::io(&csv_path, "truncating torn row", e))?;
-        file.seek(std::io::SeekFrom::End(0))
-            .map_err(|e| HarnessError::io(&csv_path, "seeking", e))?;
-    } else {
-        if existing && !cfg.force {
-            let what = match std::fs::read_to_string(&summary_path)
-                .ok()
-                .and_then(|t| serde_json::from_str::<Summary>(&t).ok())
-            {
-                Some(s) if s.complete => "a finished run".to_string(),
-                Some(s) => format!("an unfinished run ({} trials written)", s.trials),
-                None => "files of another run".to_string(),
-            };
-            return Err(HarnessError::Run(format!(
-                "{}: already holds {what}; use --resume to continue it (same settings) or --force to start over",
-                out.display()
-            )));
-        }
-        for p in [&csv_path, &summary_path] {
-            if p.exists() {
-                std::fs::remove_file(p).map_err(|e| HarnessError::io(p, "removing old file", e))?;
-            }
-        }
-        write_json_atomic(&run_path, &settings)?;
-        file = std::fs::File::create(&csv_path)
-            .map_err(|e| HarnessError::io(&csv_path, "creating", e))?;
-        file.write_all(&csv_header())
-            .map_err(|e| HarnessError::io(&csv_path, "writing", e))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.threads)
+        .build()
+        .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", cfg.threads)))?;
+    let stop = interrupt_flag();
+    let total = range.end - range.start;
+    let progress = Progress::new(cfg.progress, total, start - range.start);
+    let started = Instant::now();
+    let chunks = Chunks {
+        ctx,
+        pool: &pool,
+        stop: &stop,
+        progress: &progress,
+        size: chunk_size(cfg.mode, cfg.threads),
+        ran: AtomicU64::new(0),
+    };
+    let result = with_quiet_panics(|| chunks.run_all(start..range.end, &mut rows, &mut tally));
+    progress.finish();
+    rows.sync();
+
+    summary.set_tally(&tally);
+    summary.complete = tally.trials == total;
+    summary.set_timing(
+        started.elapsed().as_secs_f64(),
+        chunks.ran.load(Ordering::Relaxed),
+    );
+    // Written before any error is returned: it then describes the rows that are in the file.
+    let write_summary = write_json_atomic(&folder.summary_json, &summary);
+    result?;
+    write_summary?;
+    if !summary.complete {
+        return Err(HarnessError::Interrupted {
+            done: tally.trials,
+            total,
+        });
     }
-    let mut written_len = file
-        .stream_position()
-        .map_err(|e| HarnessError::io(&csv_path, "seeking", e))?;
+    Ok(summary)
+}
 
-    let mut summary = Summary {
+/// Opens `trials.csv` for appending: resumed (`--resume` on a folder holding a run),
+/// otherwise started afresh (refusing a folder holding a run without `--force`). Returns
+/// the file and the next trial to run; resumed rows are counted into `tally`.
+fn open_rows(
+    cfg: &RunConfig,
+    folder: &RunFolder,
+    settings: &RunSettings,
+    first: u64,
+    tally: &mut Tally,
+) -> Result<(RowsFile, u64)> {
+    let existing = folder.holds_run();
+    if existing && cfg.resume {
+        return resume(folder, settings, first, tally);
+    }
+    if existing && !cfg.force {
+        return Err(refusal(folder));
+    }
+    Ok((start_fresh(folder, settings)?, first))
+}
+
+/// `--resume`: checks the folder's `run.json` against `settings`, counts the whole rows of
+/// `trials.csv` into `tally` (the last must be trial `first + rows − 1`), and reopens the
+/// file with a torn last row cut off. Returns the file and the next trial to run.
+fn resume(
+    folder: &RunFolder,
+    settings: &RunSettings,
+    first: u64,
+    tally: &mut Tally,
+) -> Result<(RowsFile, u64)> {
+    let old: RunSettings = std::fs::read_to_string(&folder.run_json)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .ok_or_else(|| {
+            HarnessError::Run(format!(
+                "{}: no readable run.json to resume from",
+                folder.dir.display()
+            ))
+        })?;
+    if old != *settings {
+        return Err(HarnessError::Run(format!(
+            "{}: holds a run with different settings ({}); --resume needs the same scene, overrides, seed, trials, mode and shard, or use --force to start over",
+            folder.dir.display(),
+            old.differences(settings).join(", ")
+        )));
+    }
+    let (rows, whole) = read_rows(&folder.csv)?;
+    for r in &rows {
+        tally.add(r);
+    }
+    let start = first + rows.len() as u64;
+    if let Some(last) = rows.last() {
+        if last.trial + 1 != start {
+            return Err(HarnessError::Run(format!(
+                "{}: rows are not the trials of this run in order",
+                folder.csv.display()
+            )));
+        }
+    }
+    Ok((RowsFile::reopen(&folder.csv, whole)?, start))
+}
+
+/// The refusal to start a run in a folder that already holds one (without `--force`),
+/// naming what it holds as far as its `summary.json` tells.
+fn refusal(folder: &RunFolder) -> HarnessError {
+    let what = match std::fs::read_to_string(&folder.summary_json)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Summary>(&t).ok())
+    {
+        Some(s) if s.complete => "a finished run".to_string(),
+        Some(s) => format!("an unfinished run ({} trials written)", s.trials),
+        None => "files of another run".to_string(),
+    };
+    HarnessError::Run(format!(
+        "{}: already holds {what}; use --resume to continue it (same settings) or --force to start over",
+        folder.dir.display()
+    ))
+}
+
+/// A fresh start: removes an old `trials.csv` and `summary.json`, then writes `run.json`
+/// and a `trials.csv` holding only the header.
+fn start_fresh(folder: &RunFolder, settings: &RunSettings) -> Result<RowsFile> {
+    for p in [&folder.csv, &folder.summary_json] {
+        if p.exists() {
+            std::fs::remove_file(p).map_err(|e| HarnessError::io(p, "removing old file", e))?;
+        }
+    }
+    write_json_atomic(&folder.run_json, settings)?;
+    RowsFile::create(&folder.csv)
+}
+
+/// The summary of a run before any row is counted.
+fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
+    Summary {
         harness_version: VERSION.to_string(),
         scene: ctx.scene.name.clone(),
         scene_file: cfg.scene.path.display().to_string(),
@@ -249,59 +362,115 @@ pub fn run(cfg: &RunConfig, ctx: &TrialContext) -> Result<Summary> {
         threads: cfg.threads,
         wall_seconds: 0.0,
         trials_per_second: 0.0,
-    };
+    }
+}
 
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(cfg.threads)
-        .build()
-        .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", cfg.threads)))?;
-    let stop = interrupt_flag();
-    let total = range.end - range.start;
-    let progress = Progress::new(cfg.progress, total, start - range.start);
-    let started = Instant::now();
-    let chunk = match cfg.mode {
+/// Trials per chunk: many for cheap kinematic trials, a few per thread for dynamic ones.
+fn chunk_size(mode: Mode, threads: usize) -> u64 {
+    match mode {
         Mode::Kinematic => 512,
-        Mode::Dynamic => (cfg.threads as u64 * 8).max(16),
-    };
-    let done_in_run = AtomicU64::new(0);
+        Mode::Dynamic => (threads as u64 * 8).max(16),
+    }
+}
 
-    // Trial panics are outcomes, not crashes: keep their messages off the terminal.
+/// Runs `f` with the panic hook silenced: trial panics are outcomes, not crashes, so their
+/// messages stay off the terminal. The previous hook is restored afterwards.
+fn with_quiet_panics<T>(f: impl FnOnce() -> T) -> T {
     let old_hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
-    let result = (|| -> Result<()> {
-        let mut next = start;
+    let out = f();
+    std::panic::set_hook(old_hook);
+    out
+}
+
+/// `trials.csv` open for appending whole rows; `len` is the length of its whole rows.
+struct RowsFile {
+    file: std::fs::File,
+    path: PathBuf,
+    len: u64,
+}
+
+impl RowsFile {
+    /// Creates the file holding only the header.
+    fn create(path: &Path) -> Result<Self> {
+        let mut file =
+            std::fs::File::create(path).map_err(|e| HarnessError::io(path, "creating", e))?;
+        file.write_all(&csv_header())
+            .map_err(|e| HarnessError::io(path, "writing", e))?;
+        Self::at_end(file, path)
+    }
+
+    /// Reopens the file and cuts it to its `whole` leading bytes (dropping a torn row).
+    fn reopen(path: &Path, whole: u64) -> Result<Self> {
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| HarnessError::io(path, "opening", e))?;
+        file.set_len(whole)
+            .map_err(|e| HarnessError::io(path, "truncating torn row", e))?;
+        file.seek(std::io::SeekFrom::End(0))
+            .map_err(|e| HarnessError::io(path, "seeking", e))?;
+        Self::at_end(file, path)
+    }
+
+    fn at_end(mut file: std::fs::File, path: &Path) -> Result<Self> {
+        let len = file
+            .stream_position()
+            .map_err(|e| HarnessError::io(path, "seeking", e))?;
+        Ok(RowsFile {
+            file,
+            path: path.to_path_buf(),
+            len,
+        })
+    }
+
+    /// Appends `records` with a single write and flushes; on failure cuts the file back to
+    /// its whole rows, so it never ends in a partly written chunk.
+    fn append(&mut self, records: &[TrialRecord]) -> Result<()> {
+        let bytes = csv_rows(records);
+        if let Err(e) = self.file.write_all(&bytes).and_then(|_| self.file.flush()) {
+            let _ = self.file.set_len(self.len);
+            return Err(HarnessError::io(&self.path, "writing rows", e));
+        }
+        self.len += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Syncs the file to disk, best effort (the rows are already written).
+    fn sync(&self) {
+        self.file.sync_all().ok();
+    }
+}
+
+/// The parallel part of a run: trials in chunks on the pool, each chunk's finished prefix
+/// appended in trial order before the next chunk starts.
+struct Chunks<'a> {
+    ctx: &'a TrialContext,
+    pool: &'a rayon::ThreadPool,
+    stop: &'a AtomicBool,
+    progress: &'a Progress,
+    /// Trials per chunk.
+    size: u64,
+    /// Trials run by this process (resumed rows not included).
+    ran: AtomicU64,
+}
+
+impl Chunks<'_> {
+    /// Runs trials `range` chunk by chunk until done or interrupted, appending their rows to
+    /// `rows` and counting them into `tally`.
+    fn run_all(&self, range: Range<u64>, rows: &mut RowsFile, tally: &mut Tally) -> Result<()> {
+        let mut next = range.start;
         while next < range.end {
-            if stop.load(Ordering::SeqCst) {
+            if self.stop.load(Ordering::SeqCst) {
                 break;
             }
-            let hi = (next + chunk).min(range.end);
-            let results: Vec<Option<TrialRecord>> = pool.install(|| {
-                (next..hi)
-                    .into_par_iter()
-                    .map(|i| {
-                        if stop.load(Ordering::SeqCst) {
-                            return None;
-                        }
-                        let rec = guarded(ctx, i, || ctx.run(i));
-                        done_in_run.fetch_add(1, Ordering::Relaxed);
-                        progress.inc();
-                        Some(rec)
-                    })
-                    .collect()
-            });
-            // Only the contiguous prefix of finished trials is written.
-            let finished: Vec<TrialRecord> = results.into_iter().map_while(|r| r).collect();
-            let bytes = csv_rows(&finished);
-            if let Err(e) = file.write_all(&bytes).and_then(|_| file.flush()) {
-                // Keep whole rows only: cut a partially written chunk off again.
-                let _ = file.set_len(written_len);
-                return Err(HarnessError::io(&csv_path, "writing rows", e));
-            }
-            written_len += bytes.len() as u64;
+            let hi = (next + self.size).min(range.end);
+            let finished = self.run_chunk(next..hi);
+            rows.append(&finished)?;
             for r in &finished {
                 tally.add(r);
             }
-            progress.set_success(tally.successes(), tally.trials);
+            self.progress.set_success(tally.successes(), tally.trials);
             let interrupted = (finished.len() as u64) < hi - next;
             next += finished.len() as u64;
             if interrupted {
@@ -309,66 +478,28 @@ pub fn run(cfg: &RunConfig, ctx: &TrialContext) -> Result<Summary> {
             }
         }
         Ok(())
-    })();
-    std::panic::set_hook(old_hook);
-    progress.finish();
-    file.sync_all().ok();
+    }
 
-    let elapsed = started.elapsed().as_secs_f64();
-    summary.set_tally(&tally);
-    summary.complete = tally.trials == total;
-    summary.wall_seconds = elapsed;
-    let ran = done_in_run.load(Ordering::Relaxed);
-    summary.trials_per_second = if elapsed > 0.0 {
-        ran as f64 / elapsed
-    } else {
-        0.0
-    };
-    let write_summary = write_json_atomic(&summary_path, &summary);
-    result?;
-    write_summary?;
-    if !summary.complete {
-        return Err(HarnessError::Interrupted {
-            done: tally.trials,
-            total,
+    /// Runs the trials of `chunk` in parallel and returns the contiguous prefix of finished
+    /// ones: once interrupted, trials not yet started are skipped, and only the rows before
+    /// the first skipped trial are kept.
+    fn run_chunk(&self, chunk: Range<u64>) -> Vec<TrialRecord> {
+        let results: Vec<Option<TrialRecord>> = self.pool.install(|| {
+            chunk
+                .into_par_iter()
+                .map(|i| {
+                    if self.stop.load(Ordering::SeqCst) {
+                        return None;
+                    }
+                    let rec = guarded(self.ctx, i, || self.ctx.run(i));
+                    self.ran.fetch_add(1, Ordering::Relaxed);
+                    self.progress.inc();
+                    Some(rec)
+                })
+                .collect()
         });
+        results.into_iter().map_while(|r| r).collect()
     }
-    Ok(summary)
-}
-
-fn differences(a: &RunSettings, b: &RunSettings) -> Vec<String> {
-    let mut d = Vec::new();
-    if a.harness_version != b.harness_version {
-        d.push(format!(
-            "harness version {} vs {}",
-            a.harness_version, b.harness_version
-        ));
-    }
-    if a.scene_text != b.scene_text {
-        d.push("scene file contents".into());
-    }
-    if a.urdf_text != b.urdf_text {
-        d.push("URDF contents".into());
-    }
-    if a.overrides != b.overrides {
-        d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
-    }
-    if a.seed != b.seed {
-        d.push(format!("seed {} vs {}", a.seed, b.seed));
-    }
-    if a.trials != b.trials {
-        d.push(format!("trials {} vs {}", a.trials, b.trials));
-    }
-    if a.mode != b.mode {
-        d.push(format!("mode {} vs {}", a.mode.as_str(), b.mode.as_str()));
-    }
-    if a.shard != b.shard {
-        d.push("shard".into());
-    }
-    if a.scene_file != b.scene_file && d.is_empty() {
-        d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
-    }
-    d
 }
 
 /// Runs one trial's computation `f` at the trial border: a panic inside it (e.g. in the

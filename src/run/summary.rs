@@ -198,6 +198,17 @@ impl Summary {
         self.unstable_reasons = t.unstable_reasons.clone();
     }
 
+    /// Sets the wall-clock seconds and the rate of `trials_run` trials over them (0 when no
+    /// time passed).
+    pub fn set_timing(&mut self, wall_seconds: f64, trials_run: u64) {
+        self.wall_seconds = wall_seconds;
+        self.trials_per_second = if wall_seconds > 0.0 {
+            trials_run as f64 / wall_seconds
+        } else {
+            0.0
+        };
+    }
+
     /// The tally these counts came from.
     pub fn tally(&self) -> Tally {
         Tally {
