@@ -7,11 +7,15 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
+use crate::grasp::sweep::SweepResult;
 use crate::robot::model::RobotModel;
 use crate::run::csv::{csv_rows, read_rows};
+use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::record::Mode;
+use crate::run::record::TrialRecord;
 use crate::run::runner::RunSettings;
 use crate::run::trial::TrialContext;
+use crate::run::trial::TrialDetail;
 use crate::scene;
 use crate::sim::simulate::StepSample;
 
@@ -58,8 +62,37 @@ fn fmt_opt(v: Option<f64>, scale: f64, unit: &str) -> String {
 }
 
 /// Replays trial `k` of the run in `dir`; writes the trajectory to `trajectory` if given.
+///
+/// Refuses a folder without a readable `run.json` or `trials.csv`, a trial not in it, and a
+/// run whose URDF changed since. A replay that differs from its row is not an error: it is
+/// reported in the text and by [`Replay::reproduced`].
 pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
-    let run_json = dir.join("run.json");
+    let (settings, recorded) = recorded_trial(dir, k)?;
+    let ctx = context_of(&settings)?;
+    let (detail, samples) = recompute(&ctx, k, trajectory.is_some());
+    let reproduced =
+        csv_rows(std::slice::from_ref(&detail.record)) == csv_rows(std::slice::from_ref(&recorded));
+
+    let mut t = account(dir, k, &settings, &detail);
+    let _ = writeln!(t, "{}", verdict(reproduced, &recorded));
+    if let Some(path) = trajectory {
+        write_trajectory(path, &samples)?;
+        let _ = writeln!(
+            t,
+            "trajectory: {} steps written to {}",
+            samples.len(),
+            path.display()
+        );
+    }
+    Ok(Replay {
+        text: t,
+        reproduced,
+    })
+}
+
+/// The settings of the run in `dir` and its recorded row of trial `k`.
+fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
+    let run_json = dir.join(RUN_JSON);
     let text = std::fs::read_to_string(&run_json)
         .map_err(|e| HarnessError::io(&run_json, "reading", e))?;
     let settings: RunSettings = serde_json::from_str(&text).map_err(|e| {
@@ -68,29 +101,32 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
             run_json.display()
         ))
     })?;
-    let (rows, _) = read_rows(&dir.join("trials.csv"))?;
-    let recorded = rows
-        .iter()
-        .find(|r| r.trial == k)
-        .ok_or_else(|| {
-            HarnessError::arg(
-                "--trial",
-                format!("trial {k} is not in {}", dir.join("trials.csv").display()),
-            )
-        })?
-        .clone();
-    let ctx = context_of(&settings)?;
+    let csv_path = dir.join(TRIALS_CSV);
+    let (rows, _) = read_rows(&csv_path)?;
+    let recorded = rows.into_iter().find(|r| r.trial == k).ok_or_else(|| {
+        HarnessError::arg(
+            "--trial",
+            format!("trial {k} is not in {}", csv_path.display()),
+        )
+    })?;
+    Ok((settings, recorded))
+}
 
+/// Runs trial `k` again; the physics steps are kept only if `keep_steps`.
+fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<StepSample>) {
     let mut samples: Vec<StepSample> = Vec::new();
     let mut keep = |s: &StepSample| samples.push(s.clone());
-    let detail = if trajectory.is_some() {
+    let detail = if keep_steps {
         ctx.run_detailed(k, Some(&mut keep))
     } else {
         ctx.run_detailed(k, None)
     };
-    let r = &detail.record;
-    let reproduced = csv_rows(std::slice::from_ref(r)) == csv_rows(std::slice::from_ref(&recorded));
+    (detail, samples)
+}
 
+/// The phase-by-phase account of a replayed trial: what was sampled, the candidate sweep,
+/// the dynamic phases (dynamic mode) and the outcome, one line each.
+fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> String {
     let mut t = String::new();
     let c = &detail.cylinder;
     let _ = writeln!(
@@ -107,11 +143,31 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
         c.center.x, c.center.y, c.center.z, c.axis.x, c.axis.y, c.axis.z, c.radius, c.height, c.mass,
         if c.held { ", held in place" } else { "" }
     );
-    let _ = writeln!(t, "candidate sweep ({} tried):", detail.sweep.tried);
-    for (i, reason) in &detail.sweep.log {
+    describe_sweep(&mut t, &detail.sweep);
+    let r = &detail.record;
+    if detail.dynamic.is_some() {
+        describe_dynamics(&mut t, r);
+    }
+    let _ = writeln!(
+        t,
+        "outcome: {}{}",
+        r.outcome.as_str(),
+        r.unstable_reason
+            .as_ref()
+            .map(|w| format!(" ({w})"))
+            .unwrap_or_default()
+    );
+    t
+}
+
+/// The candidate sweep: each rejected candidate with its reason, then the accepted one and
+/// its IK solutions.
+fn describe_sweep(t: &mut String, sweep: &SweepResult) {
+    let _ = writeln!(t, "candidate sweep ({} tried):", sweep.tried);
+    for (i, reason) in &sweep.log {
         let _ = writeln!(t, "  candidate {i:>2}: rejected ({})", reason.as_str());
     }
-    match &detail.sweep.accepted {
+    match &sweep.accepted {
         Some((cand, pre, grasp)) => {
             let _ = writeln!(
                 t,
@@ -131,70 +187,52 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
             let _ = writeln!(t, "  no candidate accepted");
         }
     }
-    if detail.dynamic.is_some() {
-        let _ = writeln!(
-            t,
-            "pre-grasp move: reach error {} / {}",
-            fmt_opt(r.reach_err, 1000.0, "mm"),
-            fmt_opt(r.reach_rot_err, 1.0, "deg")
-        );
-        let _ = writeln!(
-            t,
-            "approach: cylinder shift {} , tilt {}",
-            fmt_opt(r.cyl_shift_before_close, 1000.0, "mm"),
-            fmt_opt(r.cyl_tilt_before_close, 1.0, "deg")
-        );
-        let _ = writeln!(
-            t,
-            "close: fingers touching {}",
-            r.contacts_after_close.map_or("-".into(), |n| n.to_string())
-        );
-        let _ = writeln!(
-            t,
-            "lift + hold: fingers touching {}, lift {}, finger gap {}",
-            r.contacts_after_hold.map_or("-".into(), |n| n.to_string()),
-            fmt_opt(r.lift_dz, 1000.0, "mm"),
-            fmt_opt(r.finger_gap_after_hold, 1000.0, "mm")
-        );
-        let _ = writeln!(t, "physics steps: {}", r.sim_steps.unwrap_or(0));
-    }
-    let _ = writeln!(
-        t,
-        "outcome: {}{}",
-        r.outcome.as_str(),
-        r.unstable_reason
-            .as_ref()
-            .map(|w| format!(" ({w})"))
-            .unwrap_or_default()
-    );
-    let _ = writeln!(
-        t,
-        "{}",
-        if reproduced {
-            "replay reproduces the recorded row exactly".to_string()
-        } else {
-            format!(
-                "REPLAY DIFFERS from the recorded row (recorded outcome {})",
-                recorded.outcome.as_str()
-            )
-        }
-    );
-
-    if let Some(path) = trajectory {
-        write_trajectory(path, &samples)?;
-        let _ = writeln!(
-            t,
-            "trajectory: {} steps written to {}",
-            samples.len(),
-            path.display()
-        );
-    }
-    Ok(Replay {
-        text: t,
-        reproduced,
-    })
 }
 
+/// The dynamic phases as the record measured them: pre-grasp move, approach, close,
+/// lift + hold, and the number of physics steps.
+fn describe_dynamics(t: &mut String, r: &TrialRecord) {
+    let _ = writeln!(
+        t,
+        "pre-grasp move: reach error {} / {}",
+        fmt_opt(r.reach_err, 1000.0, "mm"),
+        fmt_opt(r.reach_rot_err, 1.0, "deg")
+    );
+    let _ = writeln!(
+        t,
+        "approach: cylinder shift {} , tilt {}",
+        fmt_opt(r.cyl_shift_before_close, 1000.0, "mm"),
+        fmt_opt(r.cyl_tilt_before_close, 1.0, "deg")
+    );
+    let _ = writeln!(
+        t,
+        "close: fingers touching {}",
+        r.contacts_after_close.map_or("-".into(), |n| n.to_string())
+    );
+    let _ = writeln!(
+        t,
+        "lift + hold: fingers touching {}, lift {}, finger gap {}",
+        r.contacts_after_hold.map_or("-".into(), |n| n.to_string()),
+        fmt_opt(r.lift_dz, 1000.0, "mm"),
+        fmt_opt(r.finger_gap_after_hold, 1000.0, "mm")
+    );
+    let _ = writeln!(t, "physics steps: {}", r.sim_steps.unwrap_or(0));
+}
+
+/// The line saying whether the replay reproduced the `recorded` row.
+fn verdict(reproduced: bool, recorded: &TrialRecord) -> String {
+    if reproduced {
+        "replay reproduces the recorded row exactly".to_string()
+    } else {
+        format!(
+            "REPLAY DIFFERS from the recorded row (recorded outcome {})",
+            recorded.outcome.as_str()
+        )
+    }
+}
+
+/// Writes the per-step samples as CSV: step, time, phase, joint positions, finger
+/// positions, TCP and cylinder poses (position, quaternion w x y z), finger contacts.
 fn write_trajectory(path: &Path, samples: &[StepSample]) -> Result<()> {
     let mut out = String::new();
     let n = samples.first().map_or(0, |s| s.q.len());
