@@ -12,9 +12,9 @@ use crate::analysis::gate::counts::Counts;
 use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
 use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
+use crate::run::files::read_json;
 use crate::run::record::Mode;
 use crate::run::runner::{RunConfig, Shard};
-use crate::run::summary::read_json;
 use crate::run::trial::TrialContext;
 use crate::scene;
 

@@ -15,7 +15,7 @@ use common::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use grasp_harness::run::runner::read_rows;
+use grasp_harness::run::csv::read_rows;
 use sha2::{Digest, Sha256};
 
 /// The golden text of a run: one `trial,outcome,candidate` line per trial, then the digest.

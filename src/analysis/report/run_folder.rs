@@ -10,9 +10,10 @@ use serde::Deserialize;
 use crate::error::{HarnessError, Result};
 use crate::grasp::sampling::{Placement, UniformRange};
 use crate::grasp::seed::SweepParams;
+use crate::run::files::read_json;
 use crate::run::record::{Mode, TrialRecord};
 use crate::run::runner::RunSettings;
-use crate::run::summary::{read_json, Summary};
+use crate::run::summary::Summary;
 use crate::scene::{OutcomeConfig, Scene};
 
 /// The recorded scene of a run (its text and `--set` overrides, loaded and validated as a
