@@ -78,3 +78,36 @@ fn a_kinematic_loop_is_an_error() {
         "{err}"
     );
 }
+
+/// The physics arm's requirements are checked once, with the other checks, when the model
+/// is built (not later when the Rapier arm is prepared).
+#[test]
+fn an_arm_joint_without_effort_is_an_error() {
+    let err = load(&J2.replace("effort=\"10\"", "effort=\"0\"")).unwrap_err();
+    assert!(err.contains("j2") && err.contains("limit.effort"), "{err}");
+}
+
+#[test]
+fn a_revolute_finger_joint_is_an_error() {
+    let text = format!(
+        "<robot name=\"r\">{}{J2}</robot>",
+        LINKS.replace(
+            "<joint name=\"f1\" type=\"prismatic\">",
+            "<joint name=\"f1\" type=\"revolute\">"
+        )
+    );
+    let path = Path::new("/nonexistent/x.urdf");
+    let urdf = parse_urdf(&text, path).unwrap();
+    let err = RobotModel::from_urdf(urdf, path, &cfg())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("f1") && err.contains("prismatic"), "{err}");
+}
+
+#[test]
+fn a_joint_name_used_twice_is_an_error() {
+    let twice = J2.to_string() + &J2.replace("<child link=\"l2\"/>", "<child link=\"l5\"/>");
+    let err = load(&format!("<link name=\"l5\"/>{twice}")).unwrap_err();
+    assert!(err.contains("joint `j2` is defined twice"), "{err}");
+}

@@ -1,12 +1,13 @@
-//! URDF → kinematic model: the chain from base to TCP, joint limits, fingers, and the
-//! collision shapes of every link (shared with the Rapier world).
+//! The robot model: the one parsed and checked description of the robot (URDF plus the
+//! scene's robot section) that kinematics, clearance checks and the physics arm all use.
 //!
-//! Kinematics are f64 nalgebra from urdf-rs directly; collision shapes come from
-//! rapier3d-urdf (so the clearance checks and the physics see the same geometry).
-//! `package://` mesh URIs are resolved here, and a missing mesh is an error rather than
-//! silently dropped geometry.
+//! It holds the chain from base to TCP, joint kinds, limits and efforts, the fingers, the
+//! collision shapes of every link, and each link's and driven joint's URDF index. Kinematics
+//! are f64 nalgebra from urdf-rs directly; collision shapes come from rapier3d-urdf via
+//! [`crate::geometry::urdf_link_shapes`] (so clearance checks and physics see the same
+//! geometry). All checks of names, types and values happen here, in
+//! [`RobotModel::from_urdf`]; later steps (e.g. [`crate::sim::arm::PreparedArm`]) trust it.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
@@ -14,7 +15,7 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
 use crate::error::Result;
-use crate::robot::urdf::{read_urdf, urdf_err};
+use crate::robot::urdf::{read_urdf, urdf_err, UrdfIndex};
 use serde::{Deserialize, Serialize};
 
 /// The robot description: which URDF, which joints move, where the TCP is.
@@ -67,6 +68,10 @@ pub enum Drive {
 pub struct LinkModel {
     /// URDF link name.
     pub name: String,
+    /// Index of the link in the URDF's `links`.
+    pub urdf_link: usize,
+    /// Index in the URDF's `joints` of the joint to the parent (None for the root).
+    pub urdf_joint: Option<usize>,
     /// Parent link index (None for the root).
     pub parent: Option<usize>,
     /// Name of the joint to the parent.
@@ -115,8 +120,12 @@ pub struct RobotModel {
     pub arm_limits: Vec<JointLimits>,
     /// Limits of the two finger joints.
     pub finger_limits: [JointLimits; 2],
-    /// Finger link indices.
+    /// Finger link indices (the links whose colliders are the fingers).
     pub finger_links: [usize; 2],
+    /// Index of the link each arm joint moves (its child), in `arm_joint_names` order.
+    pub arm_joint_links: Vec<usize>,
+    /// Index of the link each finger joint moves (its child).
+    pub finger_joint_links: [usize; 2],
     /// Link index pairs checked for self-collision (both have shapes, not parent and child).
     pub self_pairs: Vec<(usize, usize)>,
     /// Home configuration.
@@ -142,312 +151,50 @@ impl RobotModel {
         Self::from_urdf(urdf, path, cfg)
     }
 
-    /// Builds the model from a parsed URDF (mesh paths already resolved).
+    /// Builds the model from a parsed URDF (mesh paths already resolved), in one pass that
+    /// checks everything the harness and the physics arm rely on: the tree, the names the
+    /// scene uses, joint types, limits and efforts, and the fingers' collision geometry.
+    /// Errors name `path` and the joint or link (exit code 2).
     pub fn from_urdf(urdf: urdf_rs::Robot, path: &Path, cfg: &RobotConfig) -> Result<Self> {
-        let link_index: HashMap<&str, usize> = urdf
-            .links
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (l.name.as_str(), i))
-            .collect();
-        let joint_by_child: HashMap<&str, &urdf_rs::Joint> = urdf
-            .joints
-            .iter()
-            .map(|j| (j.child.link.as_str(), j))
-            .collect();
-        let mut children = std::collections::HashSet::new();
-        for j in &urdf.joints {
-            if !children.insert(j.child.link.as_str()) {
-                return Err(urdf_err(
-                    path,
-                    format!(
-                        "link `{}` is the child of more than one joint",
-                        j.child.link
-                    ),
-                ));
-            }
-            if j.child.link == j.parent.link {
-                return Err(urdf_err(
-                    path,
-                    format!("joint `{}` joins link `{}` to itself", j.name, j.child.link),
-                ));
-            }
+        let index = UrdfIndex::new(&urdf, path)?;
+        check_scene_names(&urdf, &index, path, cfg)?;
+        let order = index.topological_order(&urdf, path)?;
+        // URDF link index → model link index.
+        let mut model_of = vec![0; order.len()];
+        for (n, &o) in order.iter().enumerate() {
+            model_of[o] = n;
         }
-        for j in &urdf.joints {
-            for l in [&j.parent.link, &j.child.link] {
-                if !link_index.contains_key(l.as_str()) {
-                    return Err(urdf_err(
-                        path,
-                        format!("joint `{}` names unknown link `{l}`", j.name),
-                    ));
-                }
-            }
-        }
-        let joint_names: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
-        for (field, names) in [
-            ("robot.arm_joints", &cfg.arm_joints),
-            ("robot.finger_joints", &cfg.finger_joints),
-        ] {
-            for n in names {
-                if !joint_names.contains(&n.as_str()) {
-                    return Err(urdf_err(
-                        path,
-                        format!(
-                            "{field}: no joint `{n}` in the URDF (it has: {})",
-                            joint_names.join(", ")
-                        ),
-                    ));
-                }
-            }
-        }
-        for (field, names) in [
-            ("robot.finger_links", cfg.finger_links.clone()),
-            ("robot.tcp_link", vec![cfg.tcp_link.clone()]),
-        ] {
-            for n in names {
-                if !link_index.contains_key(n.as_str()) {
-                    return Err(urdf_err(
-                        path,
-                        format!("{field}: no link `{n}` in the URDF"),
-                    ));
-                }
-            }
-        }
-
-        // Topological order: parents before children.
-        let mut order: Vec<usize> = Vec::with_capacity(urdf.links.len());
-        let mut placed = vec![false; urdf.links.len()];
-        let roots: Vec<usize> = (0..urdf.links.len())
-            .filter(|&i| !joint_by_child.contains_key(urdf.links[i].name.as_str()))
-            .collect();
-        if roots.len() != 1 {
-            return Err(urdf_err(
-                path,
-                format!("expected one root link, found {}", roots.len()),
-            ));
-        }
-        order.push(roots[0]);
-        placed[roots[0]] = true;
-        let mut head = 0;
-        while head < order.len() {
-            let parent_name = urdf.links[order[head]].name.clone();
-            for j in &urdf.joints {
-                if j.parent.link == parent_name {
-                    let c = link_index[j.child.link.as_str()];
-                    if !placed[c] {
-                        placed[c] = true;
-                        order.push(c);
-                    }
-                }
-            }
-            head += 1;
-        }
-        if order.len() != urdf.links.len() {
-            let lost: Vec<&str> = (0..urdf.links.len())
-                .filter(|&i| !placed[i])
-                .map(|i| urdf.links[i].name.as_str())
-                .collect();
-            return Err(urdf_err(
-                path,
-                format!(
-                    "links not connected to the root `{}` (a kinematic loop?): {}",
-                    urdf.links[roots[0]].name,
-                    lost.join(", ")
-                ),
-            ));
-        }
-        let new_index: HashMap<usize, usize> =
-            order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
-
-        let shapes = link_shapes(&urdf, path)?;
-
-        let mut links = Vec::with_capacity(order.len());
-        for &o in &order {
-            let l = &urdf.links[o];
-            let (parent, joint_name, origin, kind, axis, drive) = match joint_by_child
-                .get(l.name.as_str())
-            {
-                None => (
-                    None,
-                    None,
-                    Isometry3::identity(),
-                    JointKind::Fixed,
-                    Vector3::z_axis(),
-                    Drive::None,
-                ),
-                Some(j) => {
-                    let drive = if let Some(i) = cfg.arm_joints.iter().position(|n| *n == j.name) {
-                        Drive::Arm(i)
-                    } else if let Some(i) = cfg.finger_joints.iter().position(|n| *n == j.name) {
-                        Drive::Finger(i)
-                    } else {
-                        Drive::None
-                    };
-                    let kind = match (&j.joint_type, drive) {
-                        (_, Drive::None) => JointKind::Fixed,
-                        (urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous, _) => JointKind::Revolute,
-                        (urdf_rs::JointType::Prismatic, _) => JointKind::Prismatic,
-                        (t, _) => {
-                            return Err(urdf_err(
-                                path,
-                                format!("joint `{}`: type {t:?} cannot be driven (need revolute or prismatic)", j.name),
-                            ))
-                        }
-                    };
-                    let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-                    let axis = if kind == JointKind::Fixed {
-                        Vector3::z_axis()
-                    } else {
-                        Unit::try_new(a, 1e-9).ok_or_else(|| {
-                            urdf_err(path, format!("joint `{}`: zero axis", j.name))
-                        })?
-                    };
-                    (
-                        Some(new_index[&link_index[j.parent.link.as_str()]]),
-                        Some(j.name.clone()),
-                        pose_of(&j.origin),
-                        kind,
-                        axis,
-                        drive,
-                    )
-                }
-            };
-            links.push(LinkModel {
-                name: l.name.clone(),
-                parent,
-                joint_name,
-                origin,
-                kind,
-                axis,
-                drive,
-                shapes: shapes[o].clone(),
-            });
-        }
-
-        let find = |n: &str| {
-            links
-                .iter()
-                .position(|l| l.name == n)
-                .expect("checked above")
+        let links = build_links(&urdf, &index, &order, &model_of, path, cfg)?;
+        let link_named = |n: &str| model_of[index.link(n).expect("checked names")];
+        let joint_link = |n: &str| {
+            let j = index.joint(n).expect("checked names");
+            link_named(&urdf.joints[j].child.link)
         };
-        let tcp_link = find(&cfg.tcp_link);
-        let mut chain = vec![tcp_link];
-        while let Some(p) = links[*chain.last().expect("non-empty")].parent {
-            chain.push(p);
-        }
-        chain.reverse();
-        // Every arm joint must lie on the chain, and the chain may hold no finger joint.
-        for (i, n) in cfg.arm_joints.iter().enumerate() {
-            if !chain.iter().any(|&l| links[l].drive == Drive::Arm(i)) {
-                return Err(urdf_err(
-                    path,
-                    format!("robot.arm_joints: joint `{n}` is not between the base and robot.tcp_link `{}`", cfg.tcp_link),
-                ));
-            }
-        }
-        if chain
-            .iter()
-            .any(|&l| matches!(links[l].drive, Drive::Finger(_)))
-        {
-            return Err(urdf_err(
-                path,
-                "robot.finger_joints: a finger joint lies between the base and the TCP",
-            ));
-        }
-        let limits_of = |name: &str| -> Result<JointLimits> {
-            let j = urdf
-                .joints
-                .iter()
-                .find(|j| j.name == name)
-                .expect("checked above");
-            let (lower, upper) = if matches!(j.joint_type, urdf_rs::JointType::Continuous) {
-                (-std::f64::consts::PI * 2.0, std::f64::consts::PI * 2.0)
-            } else {
-                (j.limit.lower, j.limit.upper)
-            };
-            if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
-                return Err(urdf_err(
-                    path,
-                    format!("joint `{name}`: bad limits [{lower}, {upper}]"),
-                ));
-            }
-            Ok(JointLimits {
-                lower,
-                upper,
-                effort: j.limit.effort,
-                velocity: j.limit.velocity,
-            })
-        };
+        let tcp_link = link_named(&cfg.tcp_link);
+        let chain = tcp_chain(&links, tcp_link, path, cfg)?;
+        let limits = |n: &str| joint_limits(&urdf.joints[index.joint(n).expect("checked")], path);
         let arm_limits = cfg
             .arm_joints
             .iter()
-            .map(|n| limits_of(n))
+            .map(|n| limits(n))
             .collect::<Result<Vec<_>>>()?;
         let finger_limits = [
-            limits_of(&cfg.finger_joints[0])?,
-            limits_of(&cfg.finger_joints[1])?,
+            limits(&cfg.finger_joints[0])?,
+            limits(&cfg.finger_joints[1])?,
         ];
-        for (i, (q, l)) in cfg.home.iter().zip(&arm_limits).enumerate() {
-            if *q < l.lower || *q > l.upper {
-                return Err(urdf_err(
-                    path,
-                    format!(
-                        "robot.home[{i}] = {q} is outside joint `{}` limits [{}, {}]",
-                        cfg.arm_joints[i], l.lower, l.upper
-                    ),
-                ));
-            }
-        }
-        for (i, l) in finger_limits.iter().enumerate() {
-            if cfg.finger_open < l.lower || cfg.finger_open > l.upper {
-                return Err(urdf_err(
-                    path,
-                    format!(
-                        "robot.finger_open = {} is outside joint `{}` limits [{}, {}]",
-                        cfg.finger_open, cfg.finger_joints[i], l.lower, l.upper
-                    ),
-                ));
-            }
-        }
-        let finger_links = [find(&cfg.finger_links[0]), find(&cfg.finger_links[1])];
-        for (i, &f) in finger_links.iter().enumerate() {
-            if links[f].shapes.is_empty() {
-                return Err(urdf_err(
-                    path,
-                    format!(
-                        "robot.finger_links: link `{}` has no collision geometry",
-                        cfg.finger_links[i]
-                    ),
-                ));
-            }
-        }
-
-        // Links joined by fixed joints form one rigid group (e.g. link7 -> link8 -> hand).
-        // "Parent and child" is judged between groups: links of the same group or of a
-        // group and its parent group are adjacent and not checked against each other.
-        let mut group = vec![0usize; links.len()];
-        let mut group_parent: Vec<Option<usize>> = Vec::new();
-        for (i, l) in links.iter().enumerate() {
-            match l.parent {
-                Some(p) if l.drive == Drive::None => group[i] = group[p],
-                p => {
-                    group[i] = group_parent.len();
-                    group_parent.push(p.map(|p| group[p]));
-                }
-            }
-        }
-        let mut self_pairs = Vec::new();
-        for i in 0..links.len() {
-            for j in (i + 1)..links.len() {
-                let (gi, gj) = (group[i], group[j]);
-                let adjacent =
-                    gi == gj || group_parent[gj] == Some(gi) || group_parent[gi] == Some(gj);
-                if !adjacent && !links[i].shapes.is_empty() && !links[j].shapes.is_empty() {
-                    self_pairs.push((i, j));
-                }
-            }
-        }
-
+        check_home(&arm_limits, &finger_limits, path, cfg)?;
+        let finger_links = [
+            link_named(&cfg.finger_links[0]),
+            link_named(&cfg.finger_links[1]),
+        ];
+        check_finger_shapes(&links, &finger_links, path, cfg)?;
+        let arm_joint_links: Vec<usize> = cfg.arm_joints.iter().map(|n| joint_link(n)).collect();
+        let finger_joint_links = [
+            joint_link(&cfg.finger_joints[0]),
+            joint_link(&cfg.finger_joints[1]),
+        ];
+        check_motors(&urdf, &links, &arm_limits, &finger_joint_links, path, cfg)?;
+        let self_pairs = self_collision_pairs(&links);
         Ok(RobotModel {
             urdf,
             urdf_path: path.to_path_buf(),
@@ -462,6 +209,8 @@ impl RobotModel {
             arm_limits,
             finger_limits,
             finger_links,
+            arm_joint_links,
+            finger_joint_links,
             self_pairs,
             home: cfg.home.clone(),
             finger_open: cfg.finger_open,
@@ -578,4 +327,296 @@ fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, Shar
         }
     }
     Ok(out)
+}
+
+/// Every joint and link the scene's robot section names exists in the URDF.
+fn check_scene_names(
+    urdf: &urdf_rs::Robot,
+    index: &UrdfIndex,
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<()> {
+    for (field, names) in [
+        ("robot.arm_joints", &cfg.arm_joints),
+        ("robot.finger_joints", &cfg.finger_joints),
+    ] {
+        if let Some(n) = names.iter().find(|n| index.joint(n).is_none()) {
+            let all: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
+            return Err(urdf_err(
+                path,
+                format!(
+                    "{field}: no joint `{n}` in the URDF (it has: {})",
+                    all.join(", ")
+                ),
+            ));
+        }
+    }
+    for (field, names) in [
+        ("robot.finger_links", &cfg.finger_links[..]),
+        ("robot.tcp_link", std::slice::from_ref(&cfg.tcp_link)),
+    ] {
+        if let Some(n) = names.iter().find(|n| index.link(n).is_none()) {
+            return Err(urdf_err(
+                path,
+                format!("{field}: no link `{n}` in the URDF"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The model's links in `order` (URDF link indices, parents first; `model_of` is its
+/// inverse), each with its parent joint read and its collision shapes.
+fn build_links(
+    urdf: &urdf_rs::Robot,
+    index: &UrdfIndex,
+    order: &[usize],
+    model_of: &[usize],
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<Vec<LinkModel>> {
+    let mut shapes = link_shapes(urdf, path)?;
+    let mut links = Vec::with_capacity(order.len());
+    for &o in order {
+        let mut link = LinkModel {
+            name: urdf.links[o].name.clone(),
+            urdf_link: o,
+            urdf_joint: index.parent_joint(o),
+            parent: None,
+            joint_name: None,
+            origin: Isometry3::identity(),
+            kind: JointKind::Fixed,
+            axis: Vector3::z_axis(),
+            drive: Drive::None,
+            shapes: std::mem::take(&mut shapes[o]),
+        };
+        if let Some(ji) = link.urdf_joint {
+            let j = &urdf.joints[ji];
+            link.drive = drive_of(&j.name, cfg);
+            link.kind = joint_kind(j, link.drive, path)?;
+            link.axis = joint_axis(j, link.kind, path)?;
+            link.parent = Some(model_of[index.link(&j.parent.link).expect("checked links")]);
+            link.joint_name = Some(j.name.clone());
+            link.origin = pose_of(&j.origin);
+        }
+        links.push(link);
+    }
+    Ok(links)
+}
+
+/// What drives the joint named `name`: an arm joint, a finger joint, or nothing.
+fn drive_of(name: &str, cfg: &RobotConfig) -> Drive {
+    if let Some(i) = cfg.arm_joints.iter().position(|n| n == name) {
+        Drive::Arm(i)
+    } else if let Some(i) = cfg.finger_joints.iter().position(|n| n == name) {
+        Drive::Finger(i)
+    } else {
+        Drive::None
+    }
+}
+
+/// How joint `j` moves in the model: undriven joints are fixed; a driven one must be
+/// revolute, continuous or prismatic.
+fn joint_kind(j: &urdf_rs::Joint, drive: Drive, path: &Path) -> Result<JointKind> {
+    use urdf_rs::JointType as T;
+    match (&j.joint_type, drive) {
+        (_, Drive::None) => Ok(JointKind::Fixed),
+        (T::Revolute | T::Continuous, _) => Ok(JointKind::Revolute),
+        (T::Prismatic, _) => Ok(JointKind::Prismatic),
+        (t, _) => Err(urdf_err(
+            path,
+            format!(
+                "joint `{}`: type {t:?} cannot be driven (need revolute or prismatic)",
+                j.name
+            ),
+        )),
+    }
+}
+
+/// The unit axis of joint `j` (z for a fixed one); a moving joint's axis must not be zero.
+fn joint_axis(j: &urdf_rs::Joint, kind: JointKind, path: &Path) -> Result<Unit<Vector3<f64>>> {
+    if kind == JointKind::Fixed {
+        return Ok(Vector3::z_axis());
+    }
+    let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+    Unit::try_new(a, 1e-9).ok_or_else(|| urdf_err(path, format!("joint `{}`: zero axis", j.name)))
+}
+
+/// Link indices from the root to `tcp_link`; every arm joint must lie on it, and no finger
+/// joint may.
+fn tcp_chain(
+    links: &[LinkModel],
+    tcp_link: usize,
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<Vec<usize>> {
+    let mut chain = vec![tcp_link];
+    while let Some(p) = links[*chain.last().expect("non-empty")].parent {
+        chain.push(p);
+    }
+    chain.reverse();
+    for (i, n) in cfg.arm_joints.iter().enumerate() {
+        if !chain.iter().any(|&l| links[l].drive == Drive::Arm(i)) {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "robot.arm_joints: joint `{n}` is not between the base and robot.tcp_link `{}`",
+                    cfg.tcp_link
+                ),
+            ));
+        }
+    }
+    if chain
+        .iter()
+        .any(|&l| matches!(links[l].drive, Drive::Finger(_)))
+    {
+        return Err(urdf_err(
+            path,
+            "robot.finger_joints: a finger joint lies between the base and the TCP",
+        ));
+    }
+    Ok(chain)
+}
+
+/// Position limits (±2π for a continuous joint), effort and velocity of joint `j`.
+fn joint_limits(j: &urdf_rs::Joint, path: &Path) -> Result<JointLimits> {
+    let (lower, upper) = if matches!(j.joint_type, urdf_rs::JointType::Continuous) {
+        (-std::f64::consts::PI * 2.0, std::f64::consts::PI * 2.0)
+    } else {
+        (j.limit.lower, j.limit.upper)
+    };
+    if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
+        return Err(urdf_err(
+            path,
+            format!("joint `{}`: bad limits [{lower}, {upper}]", j.name),
+        ));
+    }
+    Ok(JointLimits {
+        lower,
+        upper,
+        effort: j.limit.effort,
+        velocity: j.limit.velocity,
+    })
+}
+
+/// The home configuration and the open finger position lie inside the joint limits.
+fn check_home(
+    arm_limits: &[JointLimits],
+    finger_limits: &[JointLimits; 2],
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<()> {
+    for (i, (q, l)) in cfg.home.iter().zip(arm_limits).enumerate() {
+        if *q < l.lower || *q > l.upper {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "robot.home[{i}] = {q} is outside joint `{}` limits [{}, {}]",
+                    cfg.arm_joints[i], l.lower, l.upper
+                ),
+            ));
+        }
+    }
+    for (i, l) in finger_limits.iter().enumerate() {
+        if cfg.finger_open < l.lower || cfg.finger_open > l.upper {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "robot.finger_open = {} is outside joint `{}` limits [{}, {}]",
+                    cfg.finger_open, cfg.finger_joints[i], l.lower, l.upper
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Both finger links have collision geometry.
+fn check_finger_shapes(
+    links: &[LinkModel],
+    finger_links: &[usize; 2],
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<()> {
+    for (i, &f) in finger_links.iter().enumerate() {
+        if links[f].shapes.is_empty() {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "robot.finger_links: link `{}` has no collision geometry",
+                    cfg.finger_links[i]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What the physics arm's motors need: at least one arm joint, each with a finite effort
+/// limit > 0 (the motor's max force), and prismatic finger joints.
+fn check_motors(
+    urdf: &urdf_rs::Robot,
+    links: &[LinkModel],
+    arm_limits: &[JointLimits],
+    finger_joint_links: &[usize; 2],
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<()> {
+    if cfg.arm_joints.is_empty() {
+        return Err(urdf_err(
+            path,
+            "robot.arm_joints: must name at least one joint",
+        ));
+    }
+    for (name, l) in cfg.arm_joints.iter().zip(arm_limits) {
+        if !(l.effort.is_finite() && l.effort > 0.0) {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "robot.arm_joints: joint `{name}`: limit.effort = {} (needed > 0 as the motor's max force)",
+                    l.effort
+                ),
+            ));
+        }
+    }
+    for (name, &l) in cfg.finger_joints.iter().zip(finger_joint_links) {
+        if links[l].kind != JointKind::Prismatic {
+            let t = &urdf.joints[links[l].urdf_joint.expect("a finger joint")].joint_type;
+            return Err(urdf_err(
+                path,
+                format!("robot.finger_joints: joint `{name}` is {t:?}; fingers must be prismatic"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Link index pairs checked for self-collision: both have shapes and they are not adjacent.
+///
+/// Links joined by fixed joints form one rigid group (e.g. link7 -> link8 -> hand).
+/// "Parent and child" is judged between groups: links of the same group or of a group and
+/// its parent group are adjacent and not checked against each other.
+fn self_collision_pairs(links: &[LinkModel]) -> Vec<(usize, usize)> {
+    let mut group = vec![0usize; links.len()];
+    let mut group_parent: Vec<Option<usize>> = Vec::new();
+    for (i, l) in links.iter().enumerate() {
+        match l.parent {
+            Some(p) if l.drive == Drive::None => group[i] = group[p],
+            p => {
+                group[i] = group_parent.len();
+                group_parent.push(p.map(|p| group[p]));
+            }
+        }
+    }
+    let mut self_pairs = Vec::new();
+    for i in 0..links.len() {
+        for j in (i + 1)..links.len() {
+            let (gi, gj) = (group[i], group[j]);
+            let adjacent = gi == gj || group_parent[gj] == Some(gi) || group_parent[gi] == Some(gj);
+            if !adjacent && !links[i].shapes.is_empty() && !links[j].shapes.is_empty() {
+                self_pairs.push((i, j));
+            }
+        }
+    }
+    self_pairs
 }

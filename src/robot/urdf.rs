@@ -1,6 +1,8 @@
-//! Reading URDF files: XML parsing with urdf-rs and mesh URI resolution (a missing mesh is
-//! an error, never silently dropped geometry).
+//! Reading URDF files: XML parsing with urdf-rs, mesh URI resolution (a missing mesh is
+//! an error, never silently dropped geometry), and the one index of the URDF's names and
+//! tree that every later step uses ([`UrdfIndex`]).
 
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use crate::error::{one_line, HarnessError, Result};
@@ -85,4 +87,134 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
         }
     }
     Ok(robot)
+}
+
+/// The URDF's names and tree, checked once: every joint joins two distinct known links,
+/// every link and joint name is unique, and no link has two parents. The kinematic model
+/// and (through it) the physics arm use these indices; nothing else looks names up.
+#[derive(Debug)]
+pub struct UrdfIndex<'a> {
+    links: HashMap<&'a str, usize>,
+    joints: HashMap<&'a str, usize>,
+    /// For each link (URDF order), the joint attaching it to its parent; None for a root.
+    parent_joint: Vec<Option<usize>>,
+}
+
+impl<'a> UrdfIndex<'a> {
+    /// Indexes `urdf`'s links and joints and checks the joints' links. Errors name `path`
+    /// and the joint or link.
+    pub fn new(urdf: &'a urdf_rs::Robot, path: &Path) -> Result<Self> {
+        let mut links = HashMap::with_capacity(urdf.links.len());
+        for (i, l) in urdf.links.iter().enumerate() {
+            if links.insert(l.name.as_str(), i).is_some() {
+                return Err(urdf_err(
+                    path,
+                    format!("link `{}` is defined twice", l.name),
+                ));
+            }
+        }
+        let mut joints = HashMap::with_capacity(urdf.joints.len());
+        let mut children = HashSet::with_capacity(urdf.joints.len());
+        for (ji, j) in urdf.joints.iter().enumerate() {
+            if joints.insert(j.name.as_str(), ji).is_some() {
+                return Err(urdf_err(
+                    path,
+                    format!("joint `{}` is defined twice", j.name),
+                ));
+            }
+            if !children.insert(j.child.link.as_str()) {
+                return Err(urdf_err(
+                    path,
+                    format!(
+                        "link `{}` is the child of more than one joint",
+                        j.child.link
+                    ),
+                ));
+            }
+            if j.child.link == j.parent.link {
+                return Err(urdf_err(
+                    path,
+                    format!("joint `{}` joins link `{}` to itself", j.name, j.child.link),
+                ));
+            }
+        }
+        let mut parent_joint = vec![None; urdf.links.len()];
+        for (ji, j) in urdf.joints.iter().enumerate() {
+            for l in [&j.parent.link, &j.child.link] {
+                if !links.contains_key(l.as_str()) {
+                    return Err(urdf_err(
+                        path,
+                        format!("joint `{}` names unknown link `{l}`", j.name),
+                    ));
+                }
+            }
+            parent_joint[links[j.child.link.as_str()]] = Some(ji);
+        }
+        Ok(UrdfIndex {
+            links,
+            joints,
+            parent_joint,
+        })
+    }
+
+    /// Index in `urdf.links` of the link named `name`.
+    pub fn link(&self, name: &str) -> Option<usize> {
+        self.links.get(name).copied()
+    }
+
+    /// Index in `urdf.joints` of the joint named `name`.
+    pub fn joint(&self, name: &str) -> Option<usize> {
+        self.joints.get(name).copied()
+    }
+
+    /// Index in `urdf.joints` of the joint attaching link `link` to its parent (None for
+    /// the root).
+    pub fn parent_joint(&self, link: usize) -> Option<usize> {
+        self.parent_joint[link]
+    }
+
+    /// Link indices with parents before children: breadth-first from the one root,
+    /// children in joint order. Errors unless there is exactly one root and every link
+    /// hangs from it.
+    pub fn topological_order(&self, urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<usize>> {
+        let n = urdf.links.len();
+        let roots: Vec<usize> = (0..n).filter(|&i| self.parent_joint[i].is_none()).collect();
+        if roots.len() != 1 {
+            return Err(urdf_err(
+                path,
+                format!("expected one root link, found {}", roots.len()),
+            ));
+        }
+        let mut order = Vec::with_capacity(n);
+        let mut placed = vec![false; n];
+        order.push(roots[0]);
+        placed[roots[0]] = true;
+        let mut head = 0;
+        while head < order.len() {
+            let parent_name = &urdf.links[order[head]].name;
+            for j in urdf.joints.iter().filter(|j| j.parent.link == *parent_name) {
+                let c = self.links[j.child.link.as_str()];
+                if !placed[c] {
+                    placed[c] = true;
+                    order.push(c);
+                }
+            }
+            head += 1;
+        }
+        if order.len() != n {
+            let lost: Vec<&str> = (0..n)
+                .filter(|&i| !placed[i])
+                .map(|i| urdf.links[i].name.as_str())
+                .collect();
+            return Err(urdf_err(
+                path,
+                format!(
+                    "links not connected to the root `{}` (a kinematic loop?): {}",
+                    urdf.links[roots[0]].name,
+                    lost.join(", ")
+                ),
+            ));
+        }
+        Ok(order)
+    }
 }
