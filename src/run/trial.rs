@@ -1,7 +1,7 @@
 //! One trial end to end: sample → candidate sweep (IK + clearance) → [dynamics] → a
 //! [`TrialRecord`] with exactly one [`Outcome`].
 
-use crate::error::{HarnessError, Result};
+use crate::error::Result;
 use crate::grasp::sampling::{sample_cylinder, trial_rng, Cylinder};
 use crate::grasp::seed::GraspCandidate;
 use crate::grasp::sweep::{sweep, SweepResult};
@@ -10,7 +10,7 @@ use crate::robot::ik::IkSolution;
 use crate::robot::model::RobotModel;
 use crate::run::record::{base_record, Mode, TrialRecord};
 use crate::scene::Scene;
-use crate::sim::arm::{ArmSpec, PreparedArm};
+use crate::sim::arm::PreparedArm;
 use crate::sim::motion::{self, MotionConfig};
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::{simulate, DynOutcome, DynamicResult, StepSample, Thresholds};
@@ -56,21 +56,7 @@ pub struct DynamicsContext {
 impl DynamicsContext {
     /// Prepares the arm for Rapier from the robot model and the scene.
     pub fn new(robot: &RobotModel, scene: &Scene) -> Result<Self> {
-        let spec = ArmSpec {
-            urdf: robot.urdf.clone(),
-            arm_joints: robot.arm_joint_names.clone(),
-            finger_joints: robot.finger_joint_names.clone(),
-            finger_links: [
-                scene.robot.finger_links[0].clone(),
-                scene.robot.finger_links[1].clone(),
-            ],
-            tcp_link: scene.robot.tcp_link.clone(),
-            tcp_offset: robot.tcp_offset,
-        };
-        let arm = PreparedArm::new(&spec).map_err(|m| HarnessError::Urdf {
-            file: robot.urdf_path.clone(),
-            message: m,
-        })?;
+        let arm = PreparedArm::new(robot)?;
         Ok(DynamicsContext {
             arm,
             physics: scene.physics.clone(),

@@ -1,7 +1,7 @@
-//! The arm prepared once for Rapier: the URDF's links merged and loaded as a multibody
-//! blueprint, with the indices of the named joints and links, cloned into every trial world.
+//! The arm prepared once for Rapier from the checked [`RobotModel`]: fixed links folded
+//! into their parents, loaded as a multibody blueprint with compound colliders, and the
+//! model's joints, links and TCP mapped to Rapier indices; cloned into every trial world.
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
@@ -10,24 +10,11 @@ use rapier3d::prelude::{
 };
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 
-/// The arm as data: a URDF and the names that matter for grasping.
-#[derive(Clone, Debug)]
-pub struct ArmSpec {
-    /// The robot; mesh filenames must already be absolute paths.
-    pub urdf: urdf_rs::Robot,
-    /// The arm's joint names in chain order (revolute, or prismatic).
-    pub arm_joints: Vec<String>,
-    /// The two prismatic finger joints; the second mirrors the first (URDF mimic).
-    pub finger_joints: [String; 2],
-    /// The links whose colliders are the fingers.
-    pub finger_links: [String; 2],
-    /// The link the TCP is attached to.
-    pub tcp_link: String,
-    /// TCP = pose(tcp_link) * tcp_offset.
-    pub tcp_offset: Isometry3<f64>,
-}
+use crate::error::Result;
+use crate::robot::model::{JointKind, RobotModel};
+use crate::robot::urdf::urdf_err;
 
-/// Everything derived once from an [`ArmSpec`]: the loaded Rapier robot (shapes shared),
+/// Everything derived once from a [`RobotModel`]: the loaded Rapier robot (shapes shared),
 /// indices of the named joints and links, and motor efforts. Cloned into each trial world.
 #[derive(Clone, Debug)]
 pub struct PreparedArm {
@@ -72,21 +59,36 @@ fn iso_to_urdf(iso: &Isometry3<f64>) -> urdf_rs::Pose {
     }
 }
 
+/// A URDF with its fixed-joint links folded into their parents, and where each original
+/// link and joint went.
+struct MergedUrdf {
+    /// The merged robot.
+    robot: urdf_rs::Robot,
+    /// Index in `robot.links` of each original link (None if folded into its parent).
+    link_of: Vec<Option<usize>>,
+    /// Index in `robot.joints` of each original joint (None if removed by folding).
+    joint_of: Vec<Option<usize>>,
+}
+
 /// Folds every link attached by a fixed joint into its parent (collisions, visuals and the
 /// inertial, by the parallel-axis theorem), except the links in `keep`. A multibody pays for
 /// every link in each substep's mass matrix, moving or not.
-fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> urdf_rs::Robot {
-    use nalgebra::Matrix3;
+fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> MergedUrdf {
     let mut robot = urdf.clone();
+    // Original index of each remaining link and joint, removed in step with them.
+    let mut link_src: Vec<usize> = (0..robot.links.len()).collect();
+    let mut joint_src: Vec<usize> = (0..robot.joints.len()).collect();
     while let Some(ji) = robot.joints.iter().position(|j| {
         j.joint_type == urdf_rs::JointType::Fixed && !keep.contains(&j.child.link.as_str())
     }) {
         let joint = robot.joints.remove(ji);
+        joint_src.remove(ji);
         let t = urdf_origin(&joint.origin);
         let Some(ci) = robot.links.iter().position(|l| l.name == joint.child.link) else {
             continue;
         };
         let child = robot.links.remove(ci);
+        link_src.remove(ci);
         let Some(parent) = robot.links.iter_mut().find(|l| l.name == joint.parent.link) else {
             continue;
         };
@@ -98,48 +100,7 @@ fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> urdf_rs::Robot {
             v.origin = iso_to_urdf(&(t * urdf_origin(&v.origin)));
             parent.visual.push(v);
         }
-        // Inertials in the parent frame: COM c_i, tensor R_i I_i R_iᵀ about c_i.
-        let part = |inr: &urdf_rs::Inertial, pose: &Isometry3<f64>| {
-            let o = pose * urdf_origin(&inr.origin);
-            let i = &inr.inertia;
-            let m = Matrix3::new(
-                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-            );
-            let r = o.rotation.to_rotation_matrix();
-            (
-                inr.mass.value,
-                o.translation.vector,
-                r.matrix() * m * r.matrix().transpose(),
-            )
-        };
-        let a = part(&parent.inertial, &Isometry3::identity());
-        let b = part(&child.inertial, &t);
-        let m = a.0 + b.0;
-        let c = if m > 0.0 {
-            (a.0 * a.1 + b.0 * b.1) / m
-        } else {
-            a.1
-        };
-        let mut inertia = Matrix3::zeros();
-        for (mi, ci, ii) in [a, b] {
-            let d = ci - c;
-            inertia += ii + mi * (Matrix3::identity() * d.norm_squared() - d * d.transpose());
-        }
-        parent.inertial = urdf_rs::Inertial {
-            origin: urdf_rs::Pose {
-                xyz: urdf_rs::Vec3([c.x, c.y, c.z]),
-                rpy: urdf_rs::Vec3([0.0; 3]),
-            },
-            mass: urdf_rs::Mass { value: m },
-            inertia: urdf_rs::Inertia {
-                ixx: inertia[(0, 0)],
-                ixy: inertia[(0, 1)],
-                ixz: inertia[(0, 2)],
-                iyy: inertia[(1, 1)],
-                iyz: inertia[(1, 2)],
-                izz: inertia[(2, 2)],
-            },
-        };
+        parent.inertial = merged_inertial(&parent.inertial, &child.inertial, &t);
         for j in robot
             .joints
             .iter_mut()
@@ -149,201 +110,248 @@ fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> urdf_rs::Robot {
             j.origin = iso_to_urdf(&(t * urdf_origin(&j.origin)));
         }
     }
+    let mut link_of = vec![None; urdf.links.len()];
+    for (m, &o) in link_src.iter().enumerate() {
+        link_of[o] = Some(m);
+    }
+    let mut joint_of = vec![None; urdf.joints.len()];
+    for (m, &o) in joint_src.iter().enumerate() {
+        joint_of[o] = Some(m);
+    }
+    MergedUrdf {
+        robot,
+        link_of,
+        joint_of,
+    }
+}
+
+/// The inertial of a parent link and a child rigidly attached at `t` (the child's frame in
+/// the parent's), in the parent frame: total mass, common COM, and the summed tensors by the
+/// parallel-axis theorem.
+fn merged_inertial(
+    parent: &urdf_rs::Inertial,
+    child: &urdf_rs::Inertial,
+    t: &Isometry3<f64>,
+) -> urdf_rs::Inertial {
+    use nalgebra::Matrix3;
+    // Inertials in the parent frame: COM c_i, tensor R_i I_i R_iᵀ about c_i.
+    let part = |inr: &urdf_rs::Inertial, pose: &Isometry3<f64>| {
+        let o = pose * urdf_origin(&inr.origin);
+        let i = &inr.inertia;
+        let m = Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
+        let r = o.rotation.to_rotation_matrix();
+        (
+            inr.mass.value,
+            o.translation.vector,
+            r.matrix() * m * r.matrix().transpose(),
+        )
+    };
+    let a = part(parent, &Isometry3::identity());
+    let b = part(child, t);
+    let m = a.0 + b.0;
+    let c = if m > 0.0 {
+        (a.0 * a.1 + b.0 * b.1) / m
+    } else {
+        a.1
+    };
+    let mut inertia = Matrix3::zeros();
+    for (mi, ci, ii) in [a, b] {
+        let d = ci - c;
+        inertia += ii + mi * (Matrix3::identity() * d.norm_squared() - d * d.transpose());
+    }
+    urdf_rs::Inertial {
+        origin: urdf_rs::Pose {
+            xyz: urdf_rs::Vec3([c.x, c.y, c.z]),
+            rpy: urdf_rs::Vec3([0.0; 3]),
+        },
+        mass: urdf_rs::Mass { value: m },
+        inertia: urdf_rs::Inertia {
+            ixx: inertia[(0, 0)],
+            ixy: inertia[(0, 1)],
+            ixz: inertia[(0, 2)],
+            iyy: inertia[(1, 1)],
+            iyz: inertia[(1, 2)],
+            izz: inertia[(2, 2)],
+        },
+    }
+}
+
+/// Loads the merged URDF with rapier3d-urdf (fixed root, URDF inertials, convex-hull
+/// colliders) and gives every link one compound collider.
+fn load_multibody(merged: &urdf_rs::Robot) -> UrdfRobot {
+    let options = UrdfLoaderOptions {
+        make_roots_fixed: true,
+        squeeze_empty_fixed_links: true,
+        enable_joint_collisions: false,
+        apply_imported_mass_props: true,
+        mesh_converter: Some(MeshConverter::ConvexHull),
+        rigid_body_blueprint: RigidBodyBuilder::dynamic()
+            .gravity_scale(0.0)
+            .can_sleep(false),
+        // Explicit zero mass: the URDF inertials are the mass; this also skips computing
+        // every hull's volume integral at each world build.
+        collider_blueprint: ColliderBuilder::default().mass_properties(MassProperties::default()),
+        ..UrdfLoaderOptions::default()
+    };
+    let mut robot = UrdfRobot::from_robot(merged, options, Path::new("/"));
+    // One compound collider per link instead of one collider per primitive: the
+    // project's Panda has 92 primitives, and as separate colliders they cost the broad
+    // and narrow phase more than the contacts are worth.
+    for link in &mut robot.links {
+        if link.colliders.len() > 1 {
+            let parts: Vec<_> = link
+                .colliders
+                .iter()
+                .map(|c| (*c.collider.position(), c.collider.shared_shape().clone()))
+                .collect();
+            let collider = ColliderBuilder::new(SharedShape::compound(parts))
+                .mass_properties(MassProperties::default())
+                .build();
+            link.colliders = vec![rapier3d_urdf::UrdfCollider {
+                collider,
+                visual: None,
+            }];
+        }
+    }
     robot
 }
 
-impl PreparedArm {
-    /// Loads the arm once. Errors name unknown or unsuitable joints and links, and links whose
-    /// collision meshes produced no collider (an unresolved path is silent in the loader).
-    pub fn new(spec: &ArmSpec) -> Result<Self, String> {
-        let urdf = &spec.urdf;
-        let joint_idx: HashMap<&str, usize> = urdf
+/// Maps the model's URDF indices to indices in the loaded Rapier robot.
+struct RapierIndex<'a> {
+    robot: &'a UrdfRobot,
+    merged: &'a MergedUrdf,
+    model: &'a RobotModel,
+}
+
+impl RapierIndex<'_> {
+    /// Index in `robot.joints` of the joint that moves model link `link`.
+    fn joint(&self, link: usize) -> Result<usize> {
+        let l = &self.model.links[link];
+        self.model_joint(l.urdf_joint.expect("a driven link has a joint"))
+            .ok_or_else(|| {
+                let name = l.joint_name.as_deref().unwrap_or_default();
+                urdf_err(
+                    &self.model.urdf_path,
+                    format!("joint '{name}' was removed while loading"),
+                )
+            })
+    }
+
+    fn model_joint(&self, urdf_joint: usize) -> Option<usize> {
+        let ui = self.merged.joint_of[urdf_joint]?;
+        self.robot
             .joints
             .iter()
-            .enumerate()
-            .map(|(i, j)| (j.name.as_str(), i))
-            .collect();
-        let link_idx: HashMap<&str, usize> = urdf
+            .position(|j| j.source_urdf_joint_index() == ui)
+    }
+
+    /// Index in `robot.links` of the body of model link `link` (None if it has none).
+    fn link(&self, link: usize) -> Option<usize> {
+        let ui = self.merged.link_of[self.model.links[link].urdf_link]?;
+        self.robot
             .links
             .iter()
-            .enumerate()
-            .map(|(i, l)| (l.name.as_str(), i))
-            .collect();
+            .position(|l| l.urdf_link_index == ui)
+    }
 
-        let unknown_joints: Vec<&str> = spec
-            .arm_joints
-            .iter()
-            .chain(spec.finger_joints.iter())
-            .map(String::as_str)
-            .filter(|n| !joint_idx.contains_key(n))
-            .collect();
-        let unknown_links: Vec<&str> = spec
-            .finger_links
-            .iter()
-            .chain(std::iter::once(&spec.tcp_link))
-            .map(String::as_str)
-            .filter(|n| !link_idx.contains_key(n))
-            .collect();
-        if !unknown_joints.is_empty() || !unknown_links.is_empty() {
-            return Err(format!(
-                "robot '{}': unknown joints [{}], unknown links [{}]",
-                urdf.name,
-                unknown_joints.join(", "),
-                unknown_links.join(", ")
-            ));
-        }
-        if spec.arm_joints.is_empty() {
-            return Err("arm_joints is empty".into());
-        }
-        use urdf_rs::JointType as T;
-        let mut arm_prismatic = Vec::new();
-        let mut arm_efforts = Vec::new();
-        for name in &spec.arm_joints {
-            let j = &urdf.joints[joint_idx[name.as_str()]];
-            match j.joint_type {
-                T::Revolute | T::Continuous => arm_prismatic.push(false),
-                T::Prismatic => arm_prismatic.push(true),
-                _ => {
-                    return Err(format!(
-                        "arm joint '{name}': expected revolute or prismatic"
-                    ))
-                }
+    /// Rapier link index of each finger link; each must be a body with a collider.
+    fn finger_links(&self) -> Result<[usize; 2]> {
+        let mut ids = [0; 2];
+        for (k, &f) in self.model.finger_links.iter().enumerate() {
+            let name = &self.model.links[f].name;
+            let err = |m: String| urdf_err(&self.model.urdf_path, m);
+            let id = self
+                .link(f)
+                .ok_or_else(|| err(format!("finger link '{name}' has no body (empty link?)")))?;
+            if self.robot.links[id].colliders.is_empty() {
+                return Err(err(format!("finger link '{name}' has no collider")));
             }
-            if !(j.limit.effort.is_finite() && j.limit.effort > 0.0) {
-                return Err(format!(
-                    "arm joint '{name}': limit.effort = {} (needed as the motor's max force)",
-                    j.limit.effort
-                ));
-            }
-            arm_efforts.push(j.limit.effort);
+            ids[k] = id;
         }
-        for name in &spec.finger_joints {
-            if urdf.joints[joint_idx[name.as_str()]].joint_type != T::Prismatic {
-                return Err(format!("finger joint '{name}': expected prismatic"));
-            }
-        }
+        Ok(ids)
+    }
 
-        let options = UrdfLoaderOptions {
-            make_roots_fixed: true,
-            squeeze_empty_fixed_links: true,
-            enable_joint_collisions: false,
-            apply_imported_mass_props: true,
-            mesh_converter: Some(MeshConverter::ConvexHull),
-            rigid_body_blueprint: RigidBodyBuilder::dynamic()
-                .gravity_scale(0.0)
-                .can_sleep(false),
-            // Explicit zero mass: the URDF inertials are the mass; this also skips computing
-            // every hull's volume integral at each world build.
-            collider_blueprint: ColliderBuilder::default()
-                .mass_properties(MassProperties::default()),
-            ..UrdfLoaderOptions::default()
-        };
-        let keep: Vec<&str> = spec.finger_links.iter().map(String::as_str).collect();
-        let merged = merge_fixed_links(urdf, &keep);
-        let mut robot = UrdfRobot::from_robot(&merged, options, Path::new("/"));
-        // One compound collider per link instead of one collider per primitive: the
-        // project's Panda has 92 primitives, and as separate colliders they cost the broad
-        // and narrow phase more than the contacts are worth.
-        for link in &mut robot.links {
-            if link.colliders.len() > 1 {
-                let parts: Vec<_> = link
-                    .colliders
-                    .iter()
-                    .map(|c| (*c.collider.position(), c.collider.shared_shape().clone()))
-                    .collect();
-                let collider = ColliderBuilder::new(SharedShape::compound(parts))
-                    .mass_properties(MassProperties::default())
-                    .build();
-                link.colliders = vec![rapier3d_urdf::UrdfCollider {
-                    collider,
-                    visual: None,
-                }];
+    /// The body carrying the TCP and the TCP in its frame: walks up fixed joints from a
+    /// squeezed or merged link to one that has a body.
+    fn tcp(&self) -> Result<(usize, Isometry3<f64>)> {
+        let model = self.model;
+        let mut tcp_local = model.tcp_offset;
+        let mut l = model.tcp_link;
+        loop {
+            if let Some(id) = self.link(l) {
+                return Ok((id, tcp_local));
             }
+            let link = &model.links[l];
+            let err = |m: &str| urdf_err(&model.urdf_path, format!("tcp link '{}' {m}", link.name));
+            let (Some(parent), Some(pj)) = (link.parent, link.urdf_joint) else {
+                return Err(err("has no body and no parent"));
+            };
+            if model.urdf.joints[pj].joint_type != urdf_rs::JointType::Fixed {
+                return Err(err("has no body and a moving parent joint"));
+            }
+            tcp_local = link.origin * tcp_local;
+            l = parent;
         }
+    }
+}
 
-        // Links with collision elements must have produced colliders.
-        for l in &robot.links {
-            let ul = &merged.links[l.urdf_link_index];
-            if !ul.collision.is_empty() && l.colliders.is_empty() {
-                return Err(format!(
+/// Links with collision elements must have produced colliders (an unresolved or
+/// unsupported mesh is silent in the loader).
+fn check_colliders(robot: &UrdfRobot, merged: &urdf_rs::Robot, path: &Path) -> Result<()> {
+    for l in &robot.links {
+        let ul = &merged.links[l.urdf_link_index];
+        if !ul.collision.is_empty() && l.colliders.is_empty() {
+            return Err(urdf_err(
+                path,
+                format!(
                     "link '{}': its collision geometry produced no collider (mesh path not found or unsupported?)",
                     ul.name
-                ));
-            }
+                ),
+            ));
         }
+    }
+    Ok(())
+}
 
-        let m_joint_idx: HashMap<&str, usize> = merged
-            .joints
-            .iter()
-            .enumerate()
-            .map(|(i, j)| (j.name.as_str(), i))
-            .collect();
-        let m_link_idx: HashMap<&str, usize> = merged
-            .links
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (l.name.as_str(), i))
-            .collect();
-        let rapier_joint = |name: &str| -> Result<usize, String> {
-            let ui = m_joint_idx[name];
-            robot
-                .joints
-                .iter()
-                .position(|j| j.source_urdf_joint_index() == ui)
-                .ok_or_else(|| format!("joint '{name}' was removed while loading"))
+impl PreparedArm {
+    /// Prepares the arm of a checked [`RobotModel`] for Rapier: folds fixed links into their
+    /// parents (the finger links stay), loads the multibody, and maps the model's joints and
+    /// links to Rapier indices. The model has checked every name, type and effort; the
+    /// errors left are the loader's (a link whose collision geometry produced no collider).
+    pub fn new(model: &RobotModel) -> Result<Self> {
+        let keep = model.finger_links.map(|f| model.links[f].name.as_str());
+        let merged = merge_fixed_links(&model.urdf, &keep);
+        let robot = load_multibody(&merged.robot);
+        check_colliders(&robot, &merged.robot, &model.urdf_path)?;
+        let index = RapierIndex {
+            robot: &robot,
+            merged: &merged,
+            model,
         };
-        let rapier_link = |name: &str| {
-            let ui = *m_link_idx.get(name)?;
-            robot.links.iter().position(|l| l.urdf_link_index == ui)
-        };
-
-        let arm_joint_ids = spec
-            .arm_joints
+        let arm_joint_ids = model
+            .arm_joint_links
             .iter()
-            .map(|n| rapier_joint(n))
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|&l| index.joint(l))
+            .collect::<Result<Vec<_>>>()?;
         let finger_joint_ids = [
-            rapier_joint(&spec.finger_joints[0])?,
-            rapier_joint(&spec.finger_joints[1])?,
+            index.joint(model.finger_joint_links[0])?,
+            index.joint(model.finger_joint_links[1])?,
         ];
-        let mut finger_link_ids = [0; 2];
-        for (k, name) in spec.finger_links.iter().enumerate() {
-            let id = rapier_link(name)
-                .ok_or_else(|| format!("finger link '{name}' has no body (empty link?)"))?;
-            if robot.links[id].colliders.is_empty() {
-                return Err(format!("finger link '{name}' has no collider"));
-            }
-            finger_link_ids[k] = id;
-        }
-
-        // TCP: walk up fixed joints from a squeezed (empty) link to a body that exists.
-        let mut tcp_local = spec.tcp_offset;
-        let mut ui = link_idx[spec.tcp_link.as_str()];
-        let tcp_link_id = loop {
-            if let Some(id) = rapier_link(&urdf.links[ui].name) {
-                break id;
-            }
-            let name = &urdf.links[ui].name;
-            let pj = urdf
-                .joints
-                .iter()
-                .find(|j| j.child.link == *name)
-                .ok_or_else(|| format!("tcp link '{name}' has no body and no parent"))?;
-            if pj.joint_type != T::Fixed {
-                return Err(format!(
-                    "tcp link '{name}' has no body and a moving parent joint"
-                ));
-            }
-            tcp_local = urdf_origin(&pj.origin) * tcp_local;
-            ui = link_idx[pj.parent.link.as_str()];
-        };
-
+        let finger_link_ids = index.finger_links()?;
+        let (tcp_link_id, tcp_local) = index.tcp()?;
+        let arm_prismatic = model
+            .arm_joint_links
+            .iter()
+            .map(|&l| model.links[l].kind == JointKind::Prismatic)
+            .collect();
         Ok(PreparedArm {
             robot,
-            n_arm: spec.arm_joints.len(),
+            n_arm: model.dof(),
             arm_joint_ids,
             arm_prismatic,
-            arm_efforts,
+            arm_efforts: model.arm_limits.iter().map(|l| l.effort).collect(),
             finger_joint_ids,
             finger_link_ids,
             tcp_link_id,

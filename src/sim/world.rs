@@ -23,7 +23,7 @@ pub use crate::geometry::{
 pub struct ArmHandles {
     /// A joint handle of the arm multibody (its first arm joint), to reach the multibody.
     pub multibody: MultibodyJointHandle,
-    /// Multibody link id of each arm joint, in [`crate::sim::arm::ArmSpec::arm_joints`] order.
+    /// Multibody link id of each arm joint, in [`crate::robot::model::RobotModel::arm_joint_names`] order.
     pub arm_links: Vec<usize>,
     /// Index of each arm joint's coordinate in its link's joint coordinates (3 = revolute, 0 = prismatic).
     pub arm_axes: Vec<usize>,
