@@ -6,7 +6,7 @@
 //! limit and are pushed outwards are frozen (their Jacobian column is zeroed) and the step
 //! is recomputed; every step is clamped into the limits ("freeze and clamp").
 
-use nalgebra::{Isometry3, Matrix6, Vector6};
+use nalgebra::{Dyn, Isometry3, Matrix6, OMatrix, Vector6, U6};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -153,32 +153,7 @@ fn attempt(
         }
         iterations += 1;
         let e = Vector6::new(ep.x, ep.y, ep.z, er.x, er.y, er.z);
-        for pass in 0..2 {
-            let jjt: Matrix6<f64> = &j * j.transpose() + Matrix6::identity() * lambda2;
-            let y = match jjt.cholesky() {
-                Some(ch) => ch.solve(&e),
-                None => Vector6::zeros(),
-            };
-            let step = j.transpose() * y;
-            dq.copy_from_slice(step.as_slice());
-            if !clamp || pass == 1 {
-                break;
-            }
-            // Freeze joints at a limit that the step pushes outwards, then solve again.
-            let mut frozen = false;
-            for i in 0..n {
-                let l = &robot.arm_limits[i];
-                if (q[i] <= l.lower + 1e-12 && dq[i] < 0.0)
-                    || (q[i] >= l.upper - 1e-12 && dq[i] > 0.0)
-                {
-                    j.column_mut(i).fill(0.0);
-                    frozen = true;
-                }
-            }
-            if !frozen {
-                break;
-            }
-        }
+        damped_step(robot, &q, &mut j, &e, lambda2, clamp, &mut dq);
         let max = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let scale = if max > p.step_cap {
             p.step_cap / max
@@ -190,6 +165,45 @@ fn attempt(
         }
         if clamp {
             clamp_q(robot, &mut q);
+        }
+    }
+}
+
+/// One damped least-squares step `dq` = Jᵀ (J Jᵀ + λ² I)⁻¹ e. With `clamp`, joints at a
+/// limit that the step pushes outwards are frozen (their column of `j` zeroed) and the step
+/// is solved once more.
+fn damped_step(
+    robot: &RobotModel,
+    q: &[f64],
+    j: &mut OMatrix<f64, U6, Dyn>,
+    e: &Vector6<f64>,
+    lambda2: f64,
+    clamp: bool,
+    dq: &mut [f64],
+) {
+    for pass in 0..2 {
+        let jjt: Matrix6<f64> = &*j * j.transpose() + Matrix6::identity() * lambda2;
+        let y = match jjt.cholesky() {
+            Some(ch) => ch.solve(e),
+            None => Vector6::zeros(),
+        };
+        let step = j.transpose() * y;
+        dq.copy_from_slice(step.as_slice());
+        if !clamp || pass == 1 {
+            break;
+        }
+        // Freeze joints at a limit that the step pushes outwards, then solve again.
+        let mut frozen = false;
+        for i in 0..robot.dof() {
+            let l = &robot.arm_limits[i];
+            if (q[i] <= l.lower + 1e-12 && dq[i] < 0.0) || (q[i] >= l.upper - 1e-12 && dq[i] > 0.0)
+            {
+                j.column_mut(i).fill(0.0);
+                frozen = true;
+            }
+        }
+        if !frozen {
+            break;
         }
     }
 }

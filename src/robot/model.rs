@@ -172,16 +172,7 @@ impl RobotModel {
         };
         let tcp_link = link_named(&cfg.tcp_link);
         let chain = tcp_chain(&links, tcp_link, path, cfg)?;
-        let limits = |n: &str| joint_limits(&urdf.joints[index.joint(n).expect("checked")], path);
-        let arm_limits = cfg
-            .arm_joints
-            .iter()
-            .map(|n| limits(n))
-            .collect::<Result<Vec<_>>>()?;
-        let finger_limits = [
-            limits(&cfg.finger_joints[0])?,
-            limits(&cfg.finger_joints[1])?,
-        ];
+        let (arm_limits, finger_limits) = read_limits(&urdf, &index, path, cfg)?;
         check_home(&arm_limits, &finger_limits, path, cfg)?;
         let finger_links = [
             link_named(&cfg.finger_links[0]),
@@ -476,6 +467,26 @@ fn tcp_chain(
         ));
     }
     Ok(chain)
+}
+
+/// Limits of the arm joints (in `cfg.arm_joints` order) and of the two finger joints.
+fn read_limits(
+    urdf: &urdf_rs::Robot,
+    index: &UrdfIndex,
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<(Vec<JointLimits>, [JointLimits; 2])> {
+    let limits = |n: &str| joint_limits(&urdf.joints[index.joint(n).expect("checked names")], path);
+    let arm = cfg
+        .arm_joints
+        .iter()
+        .map(|n| limits(n))
+        .collect::<Result<Vec<_>>>()?;
+    let finger = [
+        limits(&cfg.finger_joints[0])?,
+        limits(&cfg.finger_joints[1])?,
+    ];
+    Ok((arm, finger))
 }
 
 /// Position limits (±2π for a continuous joint), effort and velocity of joint `j`.
