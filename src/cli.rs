@@ -170,7 +170,7 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
         let mut b = existing.unwrap_or_default();
         b.upsert(Entry::from_run(&settings, &summary)?);
         b.write(&a.baseline)?;
-        println!(
+        crate::console::say_line(&format!(
             "recorded baseline for scene {} ({}): {}/{} successes, seed {}, in {}",
             settings.scene,
             settings.mode.as_str(),
@@ -178,7 +178,7 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
             summary.trials,
             settings.seed,
             a.baseline.display()
-        );
+        ));
         return Ok(0);
     }
     let b = existing.expect("read above");
@@ -186,12 +186,12 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
     let counts = Counts::from_summary(&summary)?;
     let verdict = compare(entry, &counts, a.alpha, a.min_rate)?;
     let changes = entry.changes(&settings)?;
-    print!("{}", verdict.report(&changes));
+    crate::console::say(&verdict.report(&changes));
     if let Some(file) = &a.report {
         let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
         runs.push(run_dir.clone());
         write_report(&runs, file)?;
-        println!("report: {}", file.display());
+        crate::console::say_line(&format!("report: {}", file.display()));
     }
     Ok(verdict.exit_code() as u8)
 }

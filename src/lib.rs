@@ -14,6 +14,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod console;
 pub mod error;
 pub mod geometry;
 pub mod grasp;

@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use grasp_harness::cli::{self, Cli, Command};
+use grasp_harness::console::{say, say_line, warn_line};
 use grasp_harness::error::HarnessError;
 
 fn main() -> ExitCode {
@@ -11,11 +12,13 @@ fn main() -> ExitCode {
     match dispatch(args) {
         Ok(code) => code,
         Err(HarnessError::Interrupted { done, total }) => {
-            eprintln!("interrupted: {done} of {total} trials written; continue with --resume");
+            warn_line(&format!(
+                "interrupted: {done} of {total} trials written; continue with --resume"
+            ));
             ExitCode::from(130)
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            warn_line(&format!("error: {e}"));
             ExitCode::from(2)
         }
     }
@@ -24,25 +27,33 @@ fn main() -> ExitCode {
 fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
     match args.command {
         Some(Command::Pose(p)) => {
-            println!("{}", cli::pose_json(&p)?);
+            say_line(&cli::pose_json(&p)?);
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Run(r)) => run(&r),
-        Some(Command::Check(c)) => Ok(ExitCode::from(cli::check(&c)?)),
+        Some(Command::Check(c)) => match cli::check(&c) {
+            Ok(code) => Ok(ExitCode::from(code)),
+            // `check` has no --resume: an interrupted check simply has no verdict.
+            Err(HarnessError::Interrupted { done, total }) => {
+                warn_line(&format!("interrupted: check stopped after {done} of {total} trials, no verdict; run the check again"));
+                Ok(ExitCode::from(130))
+            }
+            Err(e) => Err(e),
+        },
         Some(Command::Report(r)) => {
             let path = cli::report(&r)?;
-            println!("wrote {}", path.display());
+            say_line(&format!("wrote {}", path.display()));
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Merge(m)) => {
             let summary = grasp_harness::run::shards::merge(&m.out, &m.shards, m.force)?;
-            print!("{}", summary.human());
-            println!("wrote {}", m.out.join("trials.csv").display());
+            say(&summary.human());
+            say_line(&format!("wrote {}", m.out.join("trials.csv").display()));
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Replay(r)) => {
             let rep = grasp_harness::run::replay::replay(&r.run, r.trial, r.trajectory.as_deref())?;
-            print!("{}", rep.text);
+            say(&rep.text);
             if rep.reproduced {
                 Ok(ExitCode::SUCCESS)
             } else {
@@ -67,22 +78,24 @@ fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
             // The finished trials are written: report what is there, then say interrupted.
             if r.report {
                 match cli::run_report(&cfg.out) {
-                    Ok(path) => eprintln!("wrote {} (of the trials written)", path.display()),
-                    Err(re) => eprintln!("error: no report: {re}"),
+                    Ok(path) => {
+                        warn_line(&format!("wrote {} (of the trials written)", path.display()))
+                    }
+                    Err(re) => warn_line(&format!("error: no report: {re}")),
                 }
             }
             return Err(e);
         }
         Err(e) => return Err(e),
     };
-    print!("{}", summary.human());
-    println!(
+    say(&summary.human());
+    say_line(&format!(
         "wrote {} and {}",
         cfg.out.join("trials.csv").display(),
         summary_path.display()
-    );
+    ));
     if r.report {
-        println!("wrote {}", cli::run_report(&cfg.out)?.display());
+        say_line(&format!("wrote {}", cli::run_report(&cfg.out)?.display()));
     }
     Ok(ExitCode::SUCCESS)
 }
