@@ -111,3 +111,14 @@ fn a_joint_name_used_twice_is_an_error() {
     let err = load(&format!("<link name=\"l5\"/>{twice}")).unwrap_err();
     assert!(err.contains("joint `j2` is defined twice"), "{err}");
 }
+
+/// The committed fuzz seed (fuzz/seeds/urdf_load) loads with the fuzz target's names, so
+/// the fuzzer's mutations reach the model instead of stopping at an unknown name.
+#[test]
+fn the_fuzz_seed_loads() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/urdf_load/chain.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let urdf = parse_urdf(&text, &path).unwrap();
+    let model = RobotModel::from_urdf(urdf, &path, &cfg()).unwrap();
+    assert!(model.tcp_pose(&model.home).translation.vector.norm() > 0.1);
+}
