@@ -17,7 +17,6 @@ use crate::robot::model::RobotConfig;
 use crate::sim::motion::MotionConfig;
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::Thresholds;
-use crate::validate::{finite, positive};
 
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
@@ -243,37 +242,7 @@ fn coerce(existing: &toml::Value, new: toml::Value) -> std::result::Result<toml:
 /// Checks the values that parse but cannot be right. Returns a message naming the field.
 pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     let r = &s.robot;
-    if r.arm_joints.is_empty() {
-        return Err("robot.arm_joints: must name at least one joint".into());
-    }
-    if r.home.len() != r.arm_joints.len() {
-        return Err(format!(
-            "robot.home: expected {} values (one per arm joint), got {}",
-            r.arm_joints.len(),
-            r.home.len()
-        ));
-    }
-    for (i, q) in r.home.iter().enumerate() {
-        finite(&format!("robot.home[{i}]"), *q)?;
-    }
-    if r.finger_joints.len() != 2 {
-        return Err(format!(
-            "robot.finger_joints: expected 2 joint names, got {}",
-            r.finger_joints.len()
-        ));
-    }
-    if r.finger_links.len() != 2 {
-        return Err(format!(
-            "robot.finger_links: expected 2 link names, got {}",
-            r.finger_links.len()
-        ));
-    }
-    unique_names(&r.arm_joints, &r.finger_joints, &r.finger_links)?;
-    for (i, v) in r.tcp_offset.iter().enumerate() {
-        finite(&format!("robot.tcp_offset[{i}]"), *v)?;
-    }
-    positive("robot.finger_open", r.finger_open)?;
-
+    r.validate()?;
     let c = &s.cylinder;
     c.validate()?;
     s.table.validate()?;
@@ -303,34 +272,6 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
             format!("physics.{m}")
         }
     })?;
-    Ok(())
-}
-
-/// No joint named twice (among the arm and finger joints) and two distinct finger links:
-/// a repeated name would make the fingers one body and every grasp `no_candidate`.
-fn unique_names(
-    arm: &[String],
-    fingers: &[String],
-    links: &[String],
-) -> std::result::Result<(), String> {
-    let mut seen = std::collections::HashSet::new();
-    for (field, name) in arm
-        .iter()
-        .map(|n| ("robot.arm_joints", n))
-        .chain(fingers.iter().map(|n| ("robot.finger_joints", n)))
-    {
-        if !seen.insert(name.as_str()) {
-            return Err(format!(
-                "{field}: joint `{name}` is named twice in robot.arm_joints / robot.finger_joints"
-            ));
-        }
-    }
-    if links[0] == links[1] {
-        return Err(format!(
-            "robot.finger_links: both fingers name link `{}`; name the two finger links",
-            links[0]
-        ));
-    }
     Ok(())
 }
 

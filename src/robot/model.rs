@@ -16,6 +16,7 @@ use parry3d::shape::SharedShape;
 
 use crate::error::Result;
 use crate::robot::urdf::{read_urdf, urdf_err, UrdfIndex};
+use crate::validate::{finite, positive};
 use serde::{Deserialize, Serialize};
 
 /// The robot description: which URDF, which joints move, where the TCP is.
@@ -39,6 +40,73 @@ pub struct RobotConfig {
     pub home: Vec<f64>,
     /// Open finger joint position, metres per finger.
     pub finger_open: f64,
+}
+
+impl RobotConfig {
+    /// Checks the scene's robot section on its own (counts, finite values, no name used
+    /// twice); the names are checked against the URDF when it is loaded. Messages name
+    /// `robot.*`.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        if self.arm_joints.is_empty() {
+            return Err("robot.arm_joints: must name at least one joint".into());
+        }
+        if self.home.len() != self.arm_joints.len() {
+            return Err(format!(
+                "robot.home: expected {} values (one per arm joint), got {}",
+                self.arm_joints.len(),
+                self.home.len()
+            ));
+        }
+        for (i, q) in self.home.iter().enumerate() {
+            finite(&format!("robot.home[{i}]"), *q)?;
+        }
+        if self.finger_joints.len() != 2 {
+            return Err(format!(
+                "robot.finger_joints: expected 2 joint names, got {}",
+                self.finger_joints.len()
+            ));
+        }
+        if self.finger_links.len() != 2 {
+            return Err(format!(
+                "robot.finger_links: expected 2 link names, got {}",
+                self.finger_links.len()
+            ));
+        }
+        unique_names(&self.arm_joints, &self.finger_joints, &self.finger_links)?;
+        for (i, v) in self.tcp_offset.iter().enumerate() {
+            finite(&format!("robot.tcp_offset[{i}]"), *v)?;
+        }
+        positive("robot.finger_open", self.finger_open)?;
+        Ok(())
+    }
+}
+
+/// No joint named twice (among the arm and finger joints) and two distinct finger links:
+/// a repeated name would make the fingers one body and every grasp `no_candidate`.
+fn unique_names(
+    arm: &[String],
+    fingers: &[String],
+    links: &[String],
+) -> std::result::Result<(), String> {
+    let mut seen = std::collections::HashSet::new();
+    for (field, name) in arm
+        .iter()
+        .map(|n| ("robot.arm_joints", n))
+        .chain(fingers.iter().map(|n| ("robot.finger_joints", n)))
+    {
+        if !seen.insert(name.as_str()) {
+            return Err(format!(
+                "{field}: joint `{name}` is named twice in robot.arm_joints / robot.finger_joints"
+            ));
+        }
+    }
+    if links[0] == links[1] {
+        return Err(format!(
+            "robot.finger_links: both fingers name link `{}`; name the two finger links",
+            links[0]
+        ));
+    }
+    Ok(())
 }
 
 /// How a joint moves.
