@@ -163,21 +163,12 @@ fn hyper_cdf(x: u64, r: u64, b: u64, m: u64) -> f64 {
         return one;
     }
     let ld = ln_dhyper(x, r, b, m);
-    let (mut sum, mut term, mut j) = (0.0f64, 1.0f64, x);
-    while j > 0.0 && term >= f64::EPSILON * sum {
-        term *= j * (b - m + j) / (m + 1.0 - j) / (r + 1.0 - j);
-        if term == 0.0 {
-            break;
-        }
-        sum += term;
-        j -= 1.0;
-    }
-    let tail = (ld + sum.ln_1p()).exp();
-    if lower {
-        tail.min(1.0)
-    } else {
-        (1.0 - tail).max(0.0)
-    }
+    tail_sum(
+        ld,
+        x,
+        |j| j * (b - m + j) / (m + 1.0 - j) / (r + 1.0 - j),
+        lower,
+    )
 }
 
 /// One-sided Fisher exact test: the p-value of H1 "the new success probability is lower than
@@ -233,9 +224,16 @@ pub fn binomial_lower_tail(k: u64, n: u64, p: f64) -> f64 {
         lower = false;
     }
     let ld = ln_dbinom(x, nf, p, q);
+    tail_sum(ld, x, |j| j * q / ((nf - j + 1.0) * p), lower)
+}
+
+/// A lower tail P[X ≤ x] = d(x) · (1 + Σ_{j ≤ x} Π ratio) from the log-density `ld` at x
+/// and the ratio d(j − 1) / d(j) of neighbouring terms, summed downwards until the terms
+/// stop mattering; `lower = false` returns the complement.
+fn tail_sum(ld: f64, x: f64, ratio: impl Fn(f64) -> f64, lower: bool) -> f64 {
     let (mut sum, mut term, mut j) = (0.0f64, 1.0f64, x);
     while j > 0.0 && term >= f64::EPSILON * sum {
-        term *= j * q / ((nf - j + 1.0) * p);
+        term *= ratio(j);
         if term == 0.0 {
             break;
         }
