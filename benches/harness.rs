@@ -9,6 +9,7 @@ use grasp_harness::robot::ik::{self, IkParams};
 use grasp_harness::run::record::Mode;
 use grasp_harness::run::trial::TrialContext;
 use grasp_harness::scene;
+use grasp_harness::stop::Stop;
 
 fn context(scene_file: &str, mode: Mode) -> TrialContext {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -27,12 +28,12 @@ fn bench_ik(c: &mut Criterion) {
     c.bench_function("ik_solve_from_home", |b| {
         b.iter(|| {
             let mut rng = grasp_harness::grasp::sampling::trial_rng(1, 0);
-            black_box(ik::solve(r, black_box(&target), &r.home, &p, &mut rng).is_ok())
+            black_box(ik::solve(r, black_box(&target), &r.home, &p, &mut rng, Stop::NEVER).is_ok())
         })
     });
     let near: Vec<f64> = q.iter().map(|v| v + 0.05).collect();
     c.bench_function("ik_solve_warm_start", |b| {
-        b.iter(|| black_box(ik::solve_warm(r, black_box(&target), &near, &p).is_ok()))
+        b.iter(|| black_box(ik::solve_warm(r, black_box(&target), &near, &p, Stop::NEVER).is_ok()))
     });
     c.bench_function("jacobian", |b| {
         b.iter(|| black_box(r.tcp_jacobian(black_box(&q))))

@@ -38,7 +38,9 @@ fn main() {
             &plan,
             &dynx.thresholds,
             None,
-        );
+            grasp_harness::stop::Stop::NEVER,
+        )
+        .expect("never stopped");
         println!(
             "cyl at ({x},{y}) r {r}: shift after 2.5 s {:.3} mm tilt {:.3} deg outcome {:?}",
             res.columns.cyl_shift_before_close.unwrap_or(f64::NAN) * 1000.0,

@@ -22,4 +22,5 @@ pub mod robot;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod stop;
 pub mod validate;

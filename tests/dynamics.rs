@@ -13,6 +13,7 @@ use grasp_harness::run::record::{Mode, TrialRecord};
 use grasp_harness::run::trial::TrialContext;
 use grasp_harness::scene;
 use grasp_harness::sim::simulate::simulate;
+use grasp_harness::stop::Stop;
 
 fn run_dynamic(trials: &str, seed: &str, extra: &[&str]) -> Vec<TrialRecord> {
     let d = tempfile::tempdir().unwrap();
@@ -195,7 +196,14 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
     for k in 0..40 {
         let mut rng = trial_rng(4, k);
         let cyl = sample_cylinder(&ctx.scene.cylinder, &mut rng);
-        let sw = sweep(&ctx.robot, &ctx.scene.sweep_config(), &cyl, &mut rng);
+        let sw = sweep(
+            &ctx.robot,
+            &ctx.scene.sweep_config(),
+            &cyl,
+            &mut rng,
+            Stop::NEVER,
+        )
+        .unwrap();
         let Some((cand, pre, grasp)) = &sw.accepted else {
             continue;
         };
@@ -212,7 +220,9 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
             &cyl,
             pre,
             grasp,
-        );
+            Stop::NEVER,
+        )
+        .unwrap();
         let ee_z = cand.rotation.matrix().column(2).into_owned();
         let spec = Cylinder {
             center: cyl.center - 0.06 * ee_z,
@@ -230,7 +240,9 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
             &plan,
             &dynx.thresholds,
             None,
-        );
+            Stop::NEVER,
+        )
+        .unwrap();
         tried += 1;
         if res.outcome == Outcome::Knocked {
             knocked += 1;

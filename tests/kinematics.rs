@@ -7,6 +7,7 @@ use common::*;
 use grasp_harness::robot::ik::{self, IkFailureKind, IkParams};
 use grasp_harness::robot::model::RobotModel;
 use grasp_harness::scene;
+use grasp_harness::stop::Stop;
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
 
@@ -92,7 +93,7 @@ fn ik_solves_back_to_random_configurations() {
     for _ in 0..n {
         let q = random_q(&r, &mut rng, 0.2);
         let target = r.tcp_pose(&q);
-        if let Ok(sol) = ik::solve(&r, &target, &r.home, &p, &mut rng) {
+        if let Ok(sol) = ik::solve(&r, &target, &r.home, &p, &mut rng, Stop::NEVER) {
             solved += 1;
             let (dp, dr) = ik::residuals(&r, &sol.q, &target);
             assert!(
@@ -116,7 +117,7 @@ fn ik_from_the_answer_takes_no_iterations() {
     let q = vec![0.3, -0.2, 0.1, -2.0, 0.2, 1.8, 0.5];
     let target = r.tcp_pose(&q);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let sol = ik::solve(&r, &target, &q, &IkParams::default(), &mut rng).unwrap();
+    let sol = ik::solve(&r, &target, &q, &IkParams::default(), &mut rng, Stop::NEVER).unwrap();
     assert_eq!(sol.iterations, 0);
     assert_eq!(sol.q, q);
 }
@@ -126,7 +127,15 @@ fn unreachable_target_fails_with_its_residual() {
     let r = default_robot();
     let target = Isometry3::translation(2.0, 0.0, 0.5);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let f = ik::solve(&r, &target, &r.home, &IkParams::default(), &mut rng).unwrap_err();
+    let f = ik::solve(
+        &r,
+        &target,
+        &r.home,
+        &IkParams::default(),
+        &mut rng,
+        Stop::NEVER,
+    )
+    .unwrap_err();
     assert_eq!(f.kind, IkFailureKind::NotConverged);
     assert!(
         f.pos_err > 0.8,

@@ -8,6 +8,7 @@ use crate::grasp::sampling::{Cylinder, TableConfig, TrialRng};
 use crate::grasp::seed::{self, GraspCandidate, SweepParams};
 use crate::robot::ik::{self, IkFailureKind, IkParams, IkSolution};
 use crate::robot::model::RobotModel;
+use crate::stop::{Stop, Stopped};
 
 /// The scene sections a sweep reads.
 #[derive(Clone, Copy, Debug)]
@@ -43,13 +44,15 @@ fn reject_of(kind: IkFailureKind) -> Rejection {
 }
 
 /// SPEC §2.2–2.3: candidates in order, each solved for pre-grasp then grasp (warm-started)
-/// and checked for clearance at both; the first that passes is accepted.
+/// and checked for clearance at both; the first that passes is accepted. `Err(Stopped)`
+/// once `stop` is requested (checked after each candidate and inside each IK solve).
 pub fn sweep(
     robot: &RobotModel,
     cfg: &SweepConfig,
     cyl: &Cylinder,
     rng: &mut TrialRng,
-) -> SweepResult {
+    stop: Stop,
+) -> Result<SweepResult, Stopped> {
     let mut out = SweepResult {
         accepted: None,
         tried: 0,
@@ -58,7 +61,7 @@ pub fn sweep(
     };
     let cands = match seed::candidates(cyl.center, cyl.axis.into_inner(), cfg.sweep) {
         Ok(c) => c,
-        Err(_) => return out,
+        Err(_) => return Ok(out),
     };
     let checker = Checker::new(robot, cfg.acceptance.margin, cfg.acceptance.self_collision);
     let obs = Obstacles::new(cfg.table, cyl);
@@ -68,22 +71,24 @@ pub fn sweep(
         let pre_target = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
         let grasp_target = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
         let verdict = (|| {
-            let pre = ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng)
+            let pre = ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng, stop)
                 .map_err(|f| reject_of(f.kind))?;
             if let Some(r) = checker.check(&pre.q, open, &obs) {
                 return Err(r);
             }
-            let grasp = ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng)
+            let grasp = ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng, stop)
                 .map_err(|f| reject_of(f.kind))?;
             if let Some(r) = checker.check(&grasp.q, open, &obs) {
                 return Err(r);
             }
             Ok((pre, grasp))
         })();
+        // A solve cut short by a stop looks like a failure: never record it.
+        stop.check()?;
         match verdict {
             Ok((pre, grasp)) => {
                 out.accepted = Some((cand, pre, grasp));
-                return out;
+                return Ok(out);
             }
             Err(r) => {
                 let i = Rejection::ALL.iter().position(|x| *x == r).expect("listed");
@@ -92,5 +97,5 @@ pub fn sweep(
             }
         }
     }
-    out
+    Ok(out)
 }

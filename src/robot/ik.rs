@@ -11,6 +11,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::robot::model::RobotModel;
+use crate::stop::Stop;
 
 /// Solver settings (the scene's `[ik]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -119,6 +120,7 @@ fn attempt(
     start: &[f64],
     p: &IkParams,
     clamp: bool,
+    stop: Stop,
 ) -> Attempt {
     let n = robot.dof();
     let mut q = start.to_vec();
@@ -143,7 +145,8 @@ fn attempt(
         let score = pos_err / p.pos_tol + rot_err / p.rot_tol;
         let stuck = score > 1.0 && score > 0.99 * history[iterations % WINDOW];
         history[iterations % WINDOW] = score;
-        if (pos_err <= pos_goal && rot_err <= rot_goal) || iterations >= p.max_iterations || stuck {
+        let done = (pos_err <= pos_goal && rot_err <= rot_goal) || iterations >= p.max_iterations;
+        if done || stuck || stop.requested() {
             return Attempt {
                 q,
                 iterations,
@@ -230,13 +233,16 @@ fn restart_start<R: Rng>(robot: &RobotModel, k: usize, restarts: usize, rng: &mu
 }
 
 /// Solves for `target` starting from `seed`, then from `params.restarts` random starts.
-/// Returns the first attempt within tolerance and inside the limits.
+/// Returns the first attempt within tolerance and inside the limits. Once `stop` is
+/// requested the solve ends within one iteration, as a failure the caller discards (it
+/// checks `stop` itself).
 pub fn solve<R: Rng>(
     robot: &RobotModel,
     target: &Isometry3<f64>,
     seed: &[f64],
     params: &IkParams,
     rng: &mut R,
+    stop: Stop,
 ) -> Result<IkSolution, IkFailure> {
     let mut iterations = 0;
     let mut best = (f64::INFINITY, f64::INFINITY);
@@ -246,7 +252,7 @@ pub fn solve<R: Rng>(
         } else {
             restart_start(robot, k, params.restarts, rng)
         };
-        let a = attempt(robot, target, &start, params, true);
+        let a = attempt(robot, target, &start, params, true, stop);
         iterations += a.iterations;
         if a.pos_err <= params.pos_tol && a.rot_err <= params.rot_tol {
             return Ok(IkSolution {
@@ -259,9 +265,12 @@ pub fn solve<R: Rng>(
         if a.pos_err + a.rot_err < best.0 + best.1 {
             best = (a.pos_err, a.rot_err);
         }
+        if stop.requested() {
+            break;
+        }
     }
     // Diagnose: would it converge without the limits? (One attempt from the seed.)
-    let free = attempt(robot, target, seed, params, false);
+    let free = attempt(robot, target, seed, params, false, stop);
     iterations += free.iterations;
     let kind = if free.pos_err <= params.pos_tol && free.rot_err <= params.rot_tol {
         IkFailureKind::Limits
@@ -277,14 +286,15 @@ pub fn solve<R: Rng>(
 }
 
 /// A single warm-started attempt without restarts (for waypoints along a line, where the
-/// previous waypoint's solution is an excellent start).
+/// previous waypoint's solution is an excellent start). Stops like [`solve`].
 pub fn solve_warm(
     robot: &RobotModel,
     target: &Isometry3<f64>,
     seed: &[f64],
     params: &IkParams,
+    stop: Stop,
 ) -> Result<IkSolution, IkFailure> {
-    let a = attempt(robot, target, seed, params, true);
+    let a = attempt(robot, target, seed, params, true, stop);
     if a.pos_err <= params.pos_tol && a.rot_err <= params.rot_tol {
         Ok(IkSolution {
             q: a.q,

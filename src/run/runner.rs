@@ -491,7 +491,16 @@ impl Chunks<'_> {
                     if self.stop.load(Ordering::SeqCst) {
                         return None;
                     }
-                    let rec = guarded(self.ctx, i, || self.ctx.run(i));
+                    // A trial stopped part-way is unfinished: no row (resume reruns it).
+                    let mut stopped = false;
+                    let rec = guarded(self.ctx, i, || {
+                        let r = self.ctx.run_until(i, crate::stop::Stop::on(self.stop));
+                        stopped = r.is_err();
+                        r.unwrap_or_else(|_| self.ctx.panicked(i, "stopped (discarded)"))
+                    });
+                    if stopped {
+                        return None;
+                    }
                     self.ran.fetch_add(1, Ordering::Relaxed);
                     self.progress.inc();
                     Some(rec)

@@ -16,6 +16,7 @@ use crate::sim::motion::{self, MotionConfig};
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::{simulate, DynamicResult, StepSample, Thresholds};
 use crate::sim::world::WorldSpec;
+use crate::stop::{Stop, Stopped};
 
 /// Everything one trial computed.
 pub struct TrialDetail {
@@ -90,7 +91,8 @@ impl DynamicsContext {
     }
 
     /// Simulates the grasp and fills the outcome, the unstable reason and the dynamic
-    /// columns of `rec` (the one place a simulation result becomes record fields).
+    /// columns of `rec` (the one place a simulation result becomes record fields);
+    /// `Err(Stopped)` once `stop` is requested (`rec` is then meaningless).
     #[allow(clippy::too_many_arguments)]
     pub fn simulate_into(
         &self,
@@ -102,8 +104,9 @@ impl DynamicsContext {
         grasp: &IkSolution,
         rec: &mut TrialRecord,
         trace: Option<&mut dyn FnMut(&StepSample)>,
-    ) -> DynamicResult {
-        let plan = motion::plan(robot, &scene.motion, &scene.ik, cand, cyl, pre, grasp);
+        stop: Stop,
+    ) -> Result<DynamicResult, Stopped> {
+        let plan = motion::plan(robot, &scene.motion, &scene.ik, cand, cyl, pre, grasp, stop)?;
         let res = simulate(
             &self.arm,
             cyl,
@@ -112,14 +115,15 @@ impl DynamicsContext {
             &plan,
             &self.thresholds,
             trace,
-        );
+            stop,
+        )?;
         rec.outcome = res.outcome;
         rec.unstable_reason = res
             .unstable_reason
             .as_ref()
             .map(|why| why.replace(['\n', '\r'], " "));
         rec.dynamic = res.columns.clone();
-        res
+        Ok(res)
     }
 }
 
@@ -157,21 +161,40 @@ impl TrialContext {
         }
     }
 
-    /// Runs trial `trial`; never panics on its own (the runner still catches panics).
+    /// Runs trial `trial` to its end; never panics on its own (the runner still catches
+    /// panics).
     pub fn run(&self, trial: u64) -> TrialRecord {
         self.run_detailed(trial, None).record
     }
 
-    /// Runs trial `trial` and returns everything it computed (for `replay`), calling
-    /// `trace` after every physics step.
+    /// Runs trial `trial` unless `stop` is requested first: then `Err(Stopped)` within
+    /// about a millisecond (a stopped trial has no record; a run writes only finished ones).
+    pub fn run_until(&self, trial: u64, stop: Stop) -> Result<TrialRecord, Stopped> {
+        Ok(self.detail(trial, None, stop)?.record)
+    }
+
+    /// Runs trial `trial` to its end and returns everything it computed (for `replay`),
+    /// calling `trace` after every physics step.
     pub fn run_detailed(
         &self,
         trial: u64,
         trace: Option<&mut dyn FnMut(&StepSample)>,
     ) -> TrialDetail {
+        self.detail(trial, trace, Stop::NEVER)
+            .expect("a trial that is never stopped finishes")
+    }
+
+    /// Trial `trial`: sample, sweep and, in dynamic mode, simulate; checks `stop` throughout.
+    fn detail(
+        &self,
+        trial: u64,
+        trace: Option<&mut dyn FnMut(&StepSample)>,
+        stop: Stop,
+    ) -> Result<TrialDetail, Stopped> {
         let mut rng = trial_rng(self.seed, trial);
         let cylinder = sample_cylinder(&self.scene.cylinder, &mut rng);
-        let sweep = sweep(&self.robot, &self.scene.sweep_config(), &cylinder, &mut rng);
+        let cfg = self.scene.sweep_config();
+        let sweep = sweep(&self.robot, &cfg, &cylinder, &mut rng, stop)?;
         let mut record = base_record(self.seed, trial, &cylinder, &sweep);
         let mut dynamic = None;
         match (&sweep.accepted, &self.physics) {
@@ -187,15 +210,16 @@ impl TrialContext {
                     grasp,
                     &mut record,
                     trace,
-                ));
+                    stop,
+                )?);
             }
         }
-        TrialDetail {
+        Ok(TrialDetail {
             record,
             sweep,
             cylinder,
             dynamic,
-        }
+        })
     }
 
     /// The record of a trial whose computation panicked: outcome `unstable`.

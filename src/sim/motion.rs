@@ -8,6 +8,7 @@ use crate::grasp::sampling::Cylinder;
 use crate::grasp::seed::GraspCandidate;
 use crate::robot::ik::{self, IkParams, IkSolution};
 use crate::robot::model::RobotModel;
+use crate::stop::{Stop, Stopped};
 use crate::validate::{at_most, non_negative, positive};
 
 /// Motion phases (SPEC §2.4), seconds, and the lift height.
@@ -92,6 +93,8 @@ pub fn min_jerk(tau: f64) -> (f64, f64) {
 /// spaced in time with min-jerk spacing along the line, each IK solve warm-started from the
 /// previous one. The first waypoint is `q_from`, the last `q_to` when given. A waypoint that
 /// does not solve is interpolated in joint space between its neighbours' solutions.
+/// `Err(Stopped)` once `stop` is requested (checked per waypoint and inside each solve).
+#[allow(clippy::too_many_arguments)]
 pub fn line_waypoints(
     robot: &RobotModel,
     n: usize,
@@ -100,7 +103,8 @@ pub fn line_waypoints(
     to: &Isometry3<f64>,
     q_from: &[f64],
     q_to: Option<&[f64]>,
-) -> Vec<Vec<f64>> {
+    stop: Stop,
+) -> Result<Vec<Vec<f64>>, Stopped> {
     let mut out: Vec<Option<Vec<f64>>> = Vec::with_capacity(n);
     out.push(Some(q_from.to_vec()));
     let mut prev = q_from.to_vec();
@@ -115,7 +119,9 @@ pub fn line_waypoints(
         let p = from.translation.vector.lerp(&to.translation.vector, s);
         let target =
             Isometry3::from_parts(Translation3::from(p), from.rotation.slerp(&to.rotation, s));
-        match ik::solve_warm(robot, &target, &prev, ik) {
+        let solved = ik::solve_warm(robot, &target, &prev, ik, stop);
+        stop.check()?;
+        match solved {
             Ok(sol) => {
                 prev = sol.q.clone();
                 out.push(Some(sol.q));
@@ -148,11 +154,13 @@ pub fn line_waypoints(
         };
         filled.push(q);
     }
-    filled
+    Ok(filled)
 }
 
 /// The motion plan of an accepted candidate: home → pre-grasp → straight approach to the
-/// grasp → straight lift by `motion.lift_height` in world z.
+/// grasp → straight lift by `motion.lift_height` in world z. `Err(Stopped)` once `stop`
+/// is requested.
+#[allow(clippy::too_many_arguments)]
 pub fn plan(
     robot: &RobotModel,
     motion: &MotionConfig,
@@ -161,7 +169,8 @@ pub fn plan(
     cyl: &Cylinder,
     pre: &IkSolution,
     grasp: &IkSolution,
-) -> MotionPlan {
+    stop: Stop,
+) -> Result<MotionPlan, Stopped> {
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
     let approach = line_waypoints(
@@ -172,7 +181,8 @@ pub fn plan(
         &grasp_tcp,
         &pre.q,
         Some(&grasp.q),
-    );
+        stop,
+    )?;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
     let lift = line_waypoints(
         robot,
@@ -182,13 +192,14 @@ pub fn plan(
         &lift_tcp,
         &grasp.q,
         None,
-    );
-    MotionPlan {
+        stop,
+    )?;
+    Ok(MotionPlan {
         home: robot.home.clone(),
         finger_open: robot.finger_open,
         pregrasp: pre.q.clone(),
         approach,
         lift,
         pregrasp_tcp: pre_tcp,
-    }
+    })
 }

@@ -13,6 +13,7 @@ use crate::sim::controller::{self, Controller, JointRef, Phase};
 use crate::sim::motion::{MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
+use crate::stop::{Stop, Stopped};
 use crate::validate::{non_negative, positive};
 
 /// Decision thresholds, SPEC §3 (the scene's `[outcome]` section).
@@ -238,6 +239,12 @@ fn check_inputs(
 /// How a trial ended early: its outcome and, when unstable, why.
 type Ending = (Outcome, Option<String>);
 
+/// Why a phase ended early: the trial's outcome is decided, or a stop was requested.
+enum Halt {
+    Ended(Ending),
+    Stopped,
+}
+
 /// The phases a trial goes through: a held cylinder is not lifted.
 fn phases_of(cyl: &Cylinder) -> &'static [Phase] {
     if cyl.held {
@@ -257,6 +264,8 @@ fn phases_of(cyl: &Cylinder) -> &'static [Phase] {
 /// → close → [contact check] → lift → hold → [contacts + lift]. The world is rebuilt on every
 /// call, so equal inputs give bit-identical results. Inconsistent inputs (wrong vector
 /// lengths, non-finite values) come back as `Unstable` with the reason; this never panics on them.
+/// `Err(Stopped)` once `stop` is requested (checked every step).
+#[allow(clippy::too_many_arguments)]
 pub fn simulate(
     arm: &PreparedArm,
     cyl: &Cylinder,
@@ -265,28 +274,29 @@ pub fn simulate(
     plan: &MotionPlan,
     thr: &Thresholds,
     mut trace: Option<&mut dyn FnMut(&StepSample)>,
-) -> DynamicResult {
+    stop: Stop,
+) -> Result<DynamicResult, Stopped> {
     if let Err(e) = spec
         .validate()
         .and_then(|_| check_inputs(arm, cyl, dur, plan))
     {
-        return DynamicResult {
+        return Ok(DynamicResult {
             outcome: Outcome::Unstable,
             unstable_reason: Some(format!("bad input: {e}")),
             columns: DynamicColumns {
                 sim_steps: Some(0),
                 ..DynamicColumns::default()
             },
-        };
+        });
     }
-    let mut run = TrialRun::new(arm, cyl, spec, dur, plan, thr);
-    let (outcome, unstable_reason) = run.run(phases_of(cyl), &mut trace);
+    let mut run = TrialRun::new(arm, cyl, spec, dur, plan, thr, stop);
+    let (outcome, unstable_reason) = run.run(phases_of(cyl), &mut trace)?;
     run.cols.sim_steps = Some(run.step);
-    DynamicResult {
+    Ok(DynamicResult {
         outcome,
         unstable_reason,
         columns: run.cols,
-    }
+    })
 }
 
 /// The state of one trial while it is simulated.
@@ -308,6 +318,8 @@ struct TrialRun<'a> {
     /// Steps simulated so far.
     step: u64,
     cols: DynamicColumns,
+    /// Checked every step.
+    stop: Stop<'a>,
 }
 
 impl<'a> TrialRun<'a> {
@@ -318,6 +330,7 @@ impl<'a> TrialRun<'a> {
         dur: &'a MotionConfig,
         plan: &'a MotionPlan,
         thr: &'a Thresholds,
+        stop: Stop<'a>,
     ) -> Self {
         let tw = world::build(arm, cyl, spec, &plan.home, plan.finger_open);
         let phys = spec.physics;
@@ -342,20 +355,27 @@ impl<'a> TrialRun<'a> {
             r: JointRef::default(),
             step: 0,
             cols: DynamicColumns::default(),
+            stop,
         }
     }
 
     /// Runs the phases in order, judging each at its end.
-    fn run(&mut self, phases: &[Phase], trace: &mut Option<&mut dyn FnMut(&StepSample)>) -> Ending {
+    fn run(
+        &mut self,
+        phases: &[Phase],
+        trace: &mut Option<&mut dyn FnMut(&StepSample)>,
+    ) -> Result<Ending, Stopped> {
         for &phase in phases {
-            if let Err(end) = self.run_phase(phase, trace) {
-                return end;
+            match self.run_phase(phase, trace) {
+                Ok(()) => {}
+                Err(Halt::Ended(end)) => return Ok(end),
+                Err(Halt::Stopped) => return Err(Stopped),
             }
             if let Some(outcome) = self.judge(phase) {
-                return (outcome, None);
+                return Ok((outcome, None));
             }
         }
-        (Outcome::Success, None)
+        Ok((Outcome::Success, None))
     }
 
     /// The steps of one phase, with the per-step runaway and knock checks.
@@ -363,18 +383,21 @@ impl<'a> TrialRun<'a> {
         &mut self,
         phase: Phase,
         trace: &mut Option<&mut dyn FnMut(&StepSample)>,
-    ) -> Result<(), Ending> {
+    ) -> Result<(), Halt> {
         let n = steps_of(phase.duration(self.dur), self.phys.dt);
         for k in 0..n {
+            if self.stop.requested() {
+                return Err(Halt::Stopped);
+            }
             self.advance(phase, k);
             if let Some(why) = self.runaway() {
                 let why = format!("step {} ({}): {why}", self.step, phase.name());
-                return Err((Outcome::Unstable, Some(why)));
+                return Err(Halt::Ended((Outcome::Unstable, Some(why))));
             }
             if matches!(phase, Phase::Pregrasp | Phase::Approach)
                 && self.knocked(phase == Phase::Approach && k + 1 == n)
             {
-                return Err((Outcome::Knocked, None));
+                return Err(Halt::Ended((Outcome::Knocked, None)));
             }
             if let Some(f) = trace.as_deref_mut() {
                 self.emit(phase, f);
