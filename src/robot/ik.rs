@@ -12,18 +12,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::robot::model::RobotModel;
 use crate::stop::Stop;
+use crate::validate::{at_most, positive};
 
 /// Solver settings (the scene's `[ik]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IkParams {
-    /// Iterations per attempt.
+    /// Iterations per attempt, 1..=[`MAX_ITERATIONS`].
     pub max_iterations: usize,
     /// Damping λ (metres / radians of error scale).
     pub damping: f64,
     /// Largest joint step per iteration, radians.
     pub step_cap: f64,
-    /// Extra attempts from random starts (drawn from the trial's RNG) after the seed start.
+    /// Extra attempts from random starts (drawn from the trial's RNG) after the seed start,
+    /// at most [`MAX_RESTARTS`].
     pub restarts: usize,
     /// Acceptance: position residual, metres (SPEC: 1 mm).
     pub pos_tol: f64,
@@ -44,23 +46,30 @@ impl Default for IkParams {
     }
 }
 
+/// Most iterations per attempt (`ik.max_iterations`): each is a Jacobian and a 6×6 solve.
+pub const MAX_ITERATIONS: usize = 10_000;
+
+/// Most random restarts per solve (`ik.restarts`): each is a whole attempt, and every
+/// candidate of every trial solves twice.
+pub const MAX_RESTARTS: usize = 1000;
+
 impl IkParams {
-    /// Checks the values; the message names the field.
+    /// Checks the values (counts 1..=[`MAX_ITERATIONS`] and 0..=[`MAX_RESTARTS`], the rest
+    /// finite and > 0); the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |f: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("ik.{f}: must be a finite number > 0, got {v}"))
-            }
-        };
         if self.max_iterations == 0 {
             return Err("ik.max_iterations: must be >= 1".into());
         }
-        pos("damping", self.damping)?;
-        pos("step_cap", self.step_cap)?;
-        pos("pos_tol", self.pos_tol)?;
-        pos("rot_tol", self.rot_tol)
+        at_most(
+            "ik.max_iterations",
+            self.max_iterations as u64,
+            MAX_ITERATIONS as u64,
+        )?;
+        at_most("ik.restarts", self.restarts as u64, MAX_RESTARTS as u64)?;
+        positive("ik.damping", self.damping)?;
+        positive("ik.step_cap", self.step_cap)?;
+        positive("ik.pos_tol", self.pos_tol)?;
+        positive("ik.rot_tol", self.rot_tol)
     }
 }
 
