@@ -64,27 +64,51 @@ pub fn cylinder_rotation(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
     ))
 }
 
-/// Collision shapes per URDF link (URDF order), built by rapier3d-urdf so that the
-/// clearance checks and the physics world use identical geometry. Meshes become convex
-/// hulls. A link whose collision elements produced no shape gets an empty list: the caller
-/// decides whether that is an error.
-pub fn urdf_link_shapes(urdf: &urdf_rs::Robot) -> Vec<Vec<(Pose, SharedShape)>> {
+/// Collision shapes per URDF link (URDF order) and per collision element of the link (in
+/// its order), built by rapier3d-urdf so that the clearance checks and the physics world use
+/// identical geometry. Meshes become convex hulls (a mesh file may hold several). An element
+/// that produced no shape gets an empty list: the caller decides whether that is an error.
+pub fn urdf_link_shapes(urdf: &urdf_rs::Robot) -> Vec<Vec<Vec<(Pose, SharedShape)>>> {
+    urdf.links
+        .iter()
+        .map(|l| l.collision.iter().map(collision_shapes).collect())
+        .collect()
+}
+
+/// The shapes rapier3d-urdf makes of one collision element, with their poses in the link
+/// frame (it is loaded as the only element of a one-link robot).
+fn collision_shapes(c: &urdf_rs::Collision) -> Vec<(Pose, SharedShape)> {
     let options = UrdfLoaderOptions {
         make_roots_fixed: true,
         squeeze_empty_fixed_links: false,
         mesh_converter: Some(MeshConverter::ConvexHull),
         ..Default::default()
     };
-    let robot = UrdfRobot::from_robot(urdf, options, std::path::Path::new("/"));
-    let mut out = vec![Vec::new(); urdf.links.len()];
-    for link in &robot.links {
-        out[link.urdf_link_index] = link
-            .colliders
-            .iter()
-            .map(|c| (*c.collider.position(), c.collider.shared_shape().clone()))
-            .collect();
-    }
-    out
+    let one = urdf_rs::Robot {
+        name: String::new(),
+        links: vec![urdf_rs::Link {
+            name: "element".into(),
+            inertial: Default::default(),
+            visual: Vec::new(),
+            collision: vec![c.clone()],
+        }],
+        joints: Vec::new(),
+        materials: Vec::new(),
+    };
+    let robot = UrdfRobot::from_robot(&one, options, std::path::Path::new("/"));
+    robot.links[0]
+        .colliders
+        .iter()
+        .map(|c| (*c.collider.position(), c.collider.shared_shape().clone()))
+        .collect()
+}
+
+/// Whether `shape` at `pose` has a finite bounding box with some extent along every axis
+/// (not NaN-filled, not flat or empty).
+pub fn is_solid(pose: &Pose, shape: &SharedShape) -> bool {
+    let aabb = shape.compute_aabb(pose);
+    let extent = aabb.maxs - aabb.mins;
+    aabb.mins.is_finite() && aabb.maxs.is_finite() && extent.min_element() > 0.0
 }
 
 #[cfg(test)]

@@ -116,6 +116,9 @@ fn ik_restarts_and_iterations_have_upper_bounds() {
     let o = run_with("default.toml", &["ik.max_iterations=1000000"]);
     assert_bad_input(&o, &["ik.max_iterations", "at most 10000"]);
     // The bounds themselves are allowed.
-    let o = run_with("default.toml", &["ik.restarts=1000", "ik.max_iterations=10000"]);
+    let o = run_with(
+        "default.toml",
+        &["ik.restarts=1000", "ik.max_iterations=10000"],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }

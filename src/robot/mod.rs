@@ -1,6 +1,7 @@
-//! The robot as kinematics: URDF reading, the kinematic model with its collision shapes,
+//! The robot as kinematics: URDF reading and value checks, the kinematic model with its collision shapes,
 //! and inverse kinematics.
 
 pub mod ik;
 pub mod model;
 pub mod urdf;
+pub mod urdf_values;

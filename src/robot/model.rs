@@ -302,20 +302,32 @@ impl RobotModel {
     }
 }
 
-/// Collision shapes per URDF link (URDF order); a link whose collision geometry produced no
-/// shape is an error.
+/// Collision shapes per URDF link (URDF order): every collision element must yield at
+/// least one shape, each with a finite, non-degenerate bounding box.
 fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, SharedShape)>>> {
-    let out = crate::geometry::urdf_link_shapes(urdf);
-    for (i, l) in urdf.links.iter().enumerate() {
-        if !l.collision.is_empty() && out[i].is_empty() {
+    let per_element = crate::geometry::urdf_link_shapes(urdf);
+    let mut out = Vec::with_capacity(per_element.len());
+    for (l, elements) in urdf.links.iter().zip(per_element) {
+        for (k, (c, shapes)) in l.collision.iter().zip(&elements).enumerate() {
+            let bad = if shapes.is_empty() {
+                "produced no collision shape"
+            } else if !shapes.iter().all(|(p, s)| crate::geometry::is_solid(p, s)) {
+                "produced a shape with a non-finite or flat bounding box"
+            } else {
+                continue;
+            };
+            let what = match &c.geometry {
+                urdf_rs::Geometry::Mesh { filename, .. } => {
+                    format!("mesh `{filename}` (unreadable, empty or degenerate?)")
+                }
+                g => format!("{g:?}"),
+            };
             return Err(urdf_err(
                 path,
-                format!(
-                    "link `{}`: its collision geometry produced no collider (unreadable mesh?)",
-                    l.name
-                ),
+                format!("link `{}`: <collision> #{k}: {what} {bad}", l.name),
             ));
         }
+        out.push(elements.into_iter().flatten().collect());
     }
     Ok(out)
 }

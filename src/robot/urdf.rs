@@ -6,6 +6,7 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use crate::error::{one_line, HarnessError, Result};
+use crate::robot::urdf_values::check_values;
 
 /// A URDF error naming the file.
 pub fn urdf_err(file: &Path, message: impl Into<String>) -> HarnessError {
@@ -48,7 +49,9 @@ pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
     parse_urdf(&text, path)
 }
 
-/// Parses URDF text as if read from `path` (mesh URIs resolve against its folder).
+/// Parses URDF text as if read from `path` (mesh URIs resolve against its folder). A
+/// collision mesh that is not found is an error; visual meshes are never used, so one that
+/// is not found is left as written.
 pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     let mut robot = urdf_rs::read_from_string(text).map_err(|e| {
         urdf_err(
@@ -59,34 +62,41 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     let dir = path.parent().unwrap_or_else(|| Path::new("."));
     let dir = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
     for link in &mut robot.links {
-        let name = link.name.clone();
-        let geoms = link
-            .collision
-            .iter_mut()
-            .map(|c| &mut c.geometry)
-            .chain(link.visual.iter_mut().map(|v| &mut v.geometry));
-        for g in geoms {
-            if let urdf_rs::Geometry::Mesh { filename, .. } = g {
-                match resolve_mesh(filename, &dir) {
-                    Ok(p) => *filename = p.to_string_lossy().into_owned(),
-                    Err(tried) => {
-                        return Err(urdf_err(
-                            path,
-                            format!(
-                                "link `{name}`: mesh `{filename}` not found (tried {})",
-                                tried
-                                    .iter()
-                                    .map(|p| p.display().to_string())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        ))
-                    }
+        for c in &mut link.collision {
+            if let urdf_rs::Geometry::Mesh { filename, .. } = &mut c.geometry {
+                *filename = resolved(filename, &dir).map_err(|tried| {
+                    urdf_err(
+                        path,
+                        format!(
+                            "link `{}`: mesh `{filename}` not found (tried {tried})",
+                            link.name
+                        ),
+                    )
+                })?;
+            }
+        }
+        for v in &mut link.visual {
+            if let urdf_rs::Geometry::Mesh { filename, .. } = &mut v.geometry {
+                if let Ok(p) = resolved(filename, &dir) {
+                    *filename = p;
                 }
             }
         }
     }
     Ok(robot)
+}
+
+/// [`resolve_mesh`] as a path string, or the places tried as one list.
+fn resolved(uri: &str, dir: &Path) -> std::result::Result<String, String> {
+    resolve_mesh(uri, dir)
+        .map(|p| p.to_string_lossy().into_owned())
+        .map_err(|tried| {
+            tried
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
 }
 
 /// The URDF's names and tree, checked once: every joint joins two distinct known links,
@@ -101,9 +111,10 @@ pub struct UrdfIndex<'a> {
 }
 
 impl<'a> UrdfIndex<'a> {
-    /// Indexes `urdf`'s links and joints and checks the joints' links. Errors name `path`
-    /// and the joint or link.
+    /// Indexes `urdf`'s links and joints, checks the joints' links and every value
+    /// ([`check_values`]). Errors name `path` and the joint or link.
     pub fn new(urdf: &'a urdf_rs::Robot, path: &Path) -> Result<Self> {
+        check_values(urdf).map_err(|e| urdf_err(path, e))?;
         let mut links = HashMap::with_capacity(urdf.links.len());
         for (i, l) in urdf.links.iter().enumerate() {
             if links.insert(l.name.as_str(), i).is_some() {
