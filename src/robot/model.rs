@@ -379,6 +379,7 @@ fn build_links(
     cfg: &RobotConfig,
 ) -> Result<Vec<LinkModel>> {
     let mut shapes = link_shapes(urdf, path)?;
+    let drives = drives(urdf, index, cfg);
     let mut links = Vec::with_capacity(order.len());
     for &o in order {
         let mut link = LinkModel {
@@ -395,7 +396,7 @@ fn build_links(
         };
         if let Some(ji) = link.urdf_joint {
             let j = &urdf.joints[ji];
-            link.drive = drive_of(&j.name, cfg);
+            link.drive = drives[ji];
             link.kind = joint_kind(j, link.drive, path)?;
             link.axis = joint_axis(j, link.kind, path)?;
             link.parent = Some(model_of[index.link(&j.parent.link).expect("checked links")]);
@@ -407,15 +408,23 @@ fn build_links(
     Ok(links)
 }
 
-/// What drives the joint named `name`: an arm joint, a finger joint, or nothing.
-fn drive_of(name: &str, cfg: &RobotConfig) -> Drive {
-    if let Some(i) = cfg.arm_joints.iter().position(|n| n == name) {
-        Drive::Arm(i)
-    } else if let Some(i) = cfg.finger_joints.iter().position(|n| n == name) {
-        Drive::Finger(i)
-    } else {
-        Drive::None
+/// What drives each URDF joint (by index): an arm joint, a finger joint, or nothing. The
+/// first mention wins, arm joints before finger joints; names were checked to exist.
+fn drives(urdf: &urdf_rs::Robot, index: &UrdfIndex, cfg: &RobotConfig) -> Vec<Drive> {
+    let mut out = vec![Drive::None; urdf.joints.len()];
+    let arm = cfg
+        .arm_joints
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n, Drive::Arm(i)));
+    let finger = cfg.finger_joints.iter().enumerate();
+    for (name, drive) in arm.chain(finger.map(|(i, n)| (n, Drive::Finger(i)))) {
+        let d = &mut out[index.joint(name).expect("checked names")];
+        if *d == Drive::None {
+            *d = drive;
+        }
     }
+    out
 }
 
 /// How joint `j` moves in the model: undriven joints are fixed; a driven one must be
@@ -458,8 +467,14 @@ fn tcp_chain(
         chain.push(p);
     }
     chain.reverse();
+    let mut on_chain = vec![false; cfg.arm_joints.len()];
+    for &l in &chain {
+        if let Drive::Arm(i) = links[l].drive {
+            on_chain[i] = true;
+        }
+    }
     for (i, n) in cfg.arm_joints.iter().enumerate() {
-        if !chain.iter().any(|&l| links[l].drive == Drive::Arm(i)) {
+        if !on_chain[i] {
             return Err(urdf_err(
                 path,
                 format!(
@@ -631,15 +646,29 @@ fn self_collision_pairs(links: &[LinkModel]) -> Vec<(usize, usize)> {
             }
         }
     }
+    // Pairs of shaped links in distinct, non-adjacent groups: work in the number of groups
+    // and pairs, not in the square of the number of links.
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); group_parent.len()];
+    for (i, l) in links.iter().enumerate() {
+        if !l.shapes.is_empty() {
+            members[group[i]].push(i);
+        }
+    }
+    let shaped: Vec<usize> = (0..members.len())
+        .filter(|&g| !members[g].is_empty())
+        .collect();
     let mut self_pairs = Vec::new();
-    for i in 0..links.len() {
-        for j in (i + 1)..links.len() {
-            let (gi, gj) = (group[i], group[j]);
-            let adjacent = gi == gj || group_parent[gj] == Some(gi) || group_parent[gi] == Some(gj);
-            if !adjacent && !links[i].shapes.is_empty() && !links[j].shapes.is_empty() {
-                self_pairs.push((i, j));
+    for (k, &ga) in shaped.iter().enumerate() {
+        for &gb in &shaped[k + 1..] {
+            if group_parent[gb] == Some(ga) || group_parent[ga] == Some(gb) {
+                continue;
+            }
+            for &i in &members[ga] {
+                self_pairs.extend(members[gb].iter().map(|&j| (i.min(j), i.max(j))));
             }
         }
     }
+    // In (i, j) order, as a scan over all i < j would list them.
+    self_pairs.sort_unstable();
     self_pairs
 }

@@ -185,7 +185,7 @@ impl<'a> UrdfIndex<'a> {
     }
 
     /// Link indices with parents before children: breadth-first from the one root,
-    /// children in joint order. Errors unless there is exactly one root and every link
+    /// children in joint order (linear in the size of the URDF). Errors unless there is exactly one root and every link
     /// hangs from it.
     pub fn topological_order(&self, urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<usize>> {
         let n = urdf.links.len();
@@ -200,11 +200,14 @@ impl<'a> UrdfIndex<'a> {
         let mut placed = vec![false; n];
         order.push(roots[0]);
         placed[roots[0]] = true;
+        // Each link's children in joint order: one pass over the joints, not one per link.
+        let mut children = vec![Vec::new(); n];
+        for j in &urdf.joints {
+            children[self.links[j.parent.link.as_str()]].push(self.links[j.child.link.as_str()]);
+        }
         let mut head = 0;
         while head < order.len() {
-            let parent_name = &urdf.links[order[head]].name;
-            for j in urdf.joints.iter().filter(|j| j.parent.link == *parent_name) {
-                let c = self.links[j.child.link.as_str()];
+            for &c in &children[order[head]] {
                 if !placed[c] {
                     placed[c] = true;
                     order.push(c);
