@@ -11,18 +11,21 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::robot::model::RobotModel;
+use crate::stop::Stop;
+use crate::validate::{at_most, positive};
 
 /// Solver settings (the scene's `[ik]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IkParams {
-    /// Iterations per attempt.
+    /// Iterations per attempt, 1..=[`MAX_ITERATIONS`].
     pub max_iterations: usize,
     /// Damping λ (metres / radians of error scale).
     pub damping: f64,
     /// Largest joint step per iteration, radians.
     pub step_cap: f64,
-    /// Extra attempts from random starts (drawn from the trial's RNG) after the seed start.
+    /// Extra attempts from random starts (drawn from the trial's RNG) after the seed start,
+    /// at most [`MAX_RESTARTS`].
     pub restarts: usize,
     /// Acceptance: position residual, metres (SPEC: 1 mm).
     pub pos_tol: f64,
@@ -43,23 +46,30 @@ impl Default for IkParams {
     }
 }
 
+/// Most iterations per attempt (`ik.max_iterations`): each is a Jacobian and a 6×6 solve.
+pub const MAX_ITERATIONS: usize = 10_000;
+
+/// Most random restarts per solve (`ik.restarts`): each is a whole attempt, and every
+/// candidate of every trial solves twice.
+pub const MAX_RESTARTS: usize = 1000;
+
 impl IkParams {
-    /// Checks the values; the message names the field.
+    /// Checks the values (counts 1..=[`MAX_ITERATIONS`] and 0..=[`MAX_RESTARTS`], the rest
+    /// finite and > 0); the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |f: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("ik.{f}: must be a finite number > 0, got {v}"))
-            }
-        };
         if self.max_iterations == 0 {
             return Err("ik.max_iterations: must be >= 1".into());
         }
-        pos("damping", self.damping)?;
-        pos("step_cap", self.step_cap)?;
-        pos("pos_tol", self.pos_tol)?;
-        pos("rot_tol", self.rot_tol)
+        at_most(
+            "ik.max_iterations",
+            self.max_iterations as u64,
+            MAX_ITERATIONS as u64,
+        )?;
+        at_most("ik.restarts", self.restarts as u64, MAX_RESTARTS as u64)?;
+        positive("ik.damping", self.damping)?;
+        positive("ik.step_cap", self.step_cap)?;
+        positive("ik.pos_tol", self.pos_tol)?;
+        positive("ik.rot_tol", self.rot_tol)
     }
 }
 
@@ -119,6 +129,7 @@ fn attempt(
     start: &[f64],
     p: &IkParams,
     clamp: bool,
+    stop: Stop,
 ) -> Attempt {
     let n = robot.dof();
     let mut q = start.to_vec();
@@ -143,7 +154,8 @@ fn attempt(
         let score = pos_err / p.pos_tol + rot_err / p.rot_tol;
         let stuck = score > 1.0 && score > 0.99 * history[iterations % WINDOW];
         history[iterations % WINDOW] = score;
-        if (pos_err <= pos_goal && rot_err <= rot_goal) || iterations >= p.max_iterations || stuck {
+        let done = (pos_err <= pos_goal && rot_err <= rot_goal) || iterations >= p.max_iterations;
+        if done || stuck || stop.requested() {
             return Attempt {
                 q,
                 iterations,
@@ -230,13 +242,16 @@ fn restart_start<R: Rng>(robot: &RobotModel, k: usize, restarts: usize, rng: &mu
 }
 
 /// Solves for `target` starting from `seed`, then from `params.restarts` random starts.
-/// Returns the first attempt within tolerance and inside the limits.
+/// Returns the first attempt within tolerance and inside the limits. Once `stop` is
+/// requested the solve ends within one iteration, as a failure the caller discards (it
+/// checks `stop` itself).
 pub fn solve<R: Rng>(
     robot: &RobotModel,
     target: &Isometry3<f64>,
     seed: &[f64],
     params: &IkParams,
     rng: &mut R,
+    stop: Stop,
 ) -> Result<IkSolution, IkFailure> {
     let mut iterations = 0;
     let mut best = (f64::INFINITY, f64::INFINITY);
@@ -246,7 +261,7 @@ pub fn solve<R: Rng>(
         } else {
             restart_start(robot, k, params.restarts, rng)
         };
-        let a = attempt(robot, target, &start, params, true);
+        let a = attempt(robot, target, &start, params, true, stop);
         iterations += a.iterations;
         if a.pos_err <= params.pos_tol && a.rot_err <= params.rot_tol {
             return Ok(IkSolution {
@@ -259,9 +274,12 @@ pub fn solve<R: Rng>(
         if a.pos_err + a.rot_err < best.0 + best.1 {
             best = (a.pos_err, a.rot_err);
         }
+        if stop.requested() {
+            break;
+        }
     }
     // Diagnose: would it converge without the limits? (One attempt from the seed.)
-    let free = attempt(robot, target, seed, params, false);
+    let free = attempt(robot, target, seed, params, false, stop);
     iterations += free.iterations;
     let kind = if free.pos_err <= params.pos_tol && free.rot_err <= params.rot_tol {
         IkFailureKind::Limits
@@ -277,14 +295,15 @@ pub fn solve<R: Rng>(
 }
 
 /// A single warm-started attempt without restarts (for waypoints along a line, where the
-/// previous waypoint's solution is an excellent start).
+/// previous waypoint's solution is an excellent start). Stops like [`solve`].
 pub fn solve_warm(
     robot: &RobotModel,
     target: &Isometry3<f64>,
     seed: &[f64],
     params: &IkParams,
+    stop: Stop,
 ) -> Result<IkSolution, IkFailure> {
-    let a = attempt(robot, target, seed, params, true);
+    let a = attempt(robot, target, seed, params, true, stop);
     if a.pos_err <= params.pos_tol && a.rot_err <= params.rot_tol {
         Ok(IkSolution {
             q: a.q,
