@@ -55,22 +55,48 @@ pub fn csv_rows(records: &[TrialRecord]) -> Vec<u8> {
 /// Refuses a file whose header is not [`csv_header`] and a whole row that does not parse.
 pub fn read_rows(path: &Path) -> Result<(Vec<TrialRecord>, u64)> {
     let bytes = std::fs::read(path).map_err(|e| HarnessError::io(path, "reading", e))?;
-    let whole = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1);
+    let whole = whole_len(&bytes);
+    check_header(path, &bytes[..whole])?;
+    Ok((parse_rows(path, &bytes[..whole], true, 0)?, whole as u64))
+}
+
+/// The length of the whole (newline-terminated) lines of `bytes`.
+pub fn whole_len(bytes: &[u8]) -> usize {
+    bytes.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1)
+}
+
+/// Refuses `bytes` (of the file `path`) unless they start with [`csv_header`].
+pub fn check_header(path: &Path, bytes: &[u8]) -> Result<()> {
     let header = csv_header();
-    if whole < header.len() || bytes[..header.len()] != header[..] {
+    if bytes.len() < header.len() || bytes[..header.len()] != header[..] {
         return Err(HarnessError::Run(format!(
             "{}: not a trials.csv of this harness version (header differs)",
             path.display()
         )));
     }
+    Ok(())
+}
+
+/// Parses whole rows `bytes` of the file `path` (after a header line if `header`); errors
+/// number rows from `first_row + 1`.
+pub fn parse_rows(
+    path: &Path,
+    bytes: &[u8],
+    header: bool,
+    first_row: usize,
+) -> Result<Vec<TrialRecord>> {
     let mut rdr = ::csv::ReaderBuilder::new()
-        .has_headers(true)
-        .from_reader(&bytes[..whole]);
+        .has_headers(header)
+        .from_reader(bytes);
     let mut out = Vec::new();
     for (i, r) in rdr.deserialize::<TrialRecord>().enumerate() {
-        out.push(
-            r.map_err(|e| HarnessError::Run(format!("{}: row {}: {e}", path.display(), i + 1)))?,
-        );
+        out.push(r.map_err(|e| {
+            HarnessError::Run(format!(
+                "{}: row {}: {e}",
+                path.display(),
+                first_row + i + 1
+            ))
+        })?);
     }
-    Ok((out, whole as u64))
+    Ok(out)
 }

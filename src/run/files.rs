@@ -1,5 +1,6 @@
-//! The run folder's files: their names (`trials.csv`, `run.json`, `summary.json`) and
-//! their JSON I/O (reading a harness file, writing one atomically).
+//! The run folder's files: their names (`trials.csv`, `run.json`, `summary.json`,
+//! `progress.json`, `.lock`) and their JSON I/O (reading a harness file, writing one
+//! atomically through a temporary file private to this process).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,6 +16,11 @@ pub const RUN_JSON: &str = "run.json";
 /// The counts of the rows written so far ([`crate::run::summary::Summary`]).
 pub const SUMMARY_JSON: &str = "summary.json";
 
+/// The recorded extent and digest of `trials.csv` ([`crate::run::progress::Kept`]).
+pub const PROGRESS_JSON: &str = "progress.json";
+/// The lock file of the folder ([`crate::run::lock::FolderLock`]).
+pub const LOCK_FILE: &str = ".lock";
+
 /// The paths of a run folder's files.
 #[derive(Debug, Clone)]
 pub struct RunFolder {
@@ -26,6 +32,8 @@ pub struct RunFolder {
     pub run_json: PathBuf,
     /// `summary.json`.
     pub summary_json: PathBuf,
+    /// `progress.json`.
+    pub progress_json: PathBuf,
 }
 
 impl RunFolder {
@@ -36,6 +44,7 @@ impl RunFolder {
             csv: dir.join(TRIALS_CSV),
             run_json: dir.join(RUN_JSON),
             summary_json: dir.join(SUMMARY_JSON),
+            progress_json: dir.join(PROGRESS_JSON),
         }
     }
 
@@ -45,9 +54,9 @@ impl RunFolder {
             .map_err(|e| HarnessError::io(&self.dir, "creating output folder", e))
     }
 
-    /// Whether the folder already holds a run: a `run.json` or a `trials.csv`.
+    /// Whether the folder already holds a run: a `run.json`, `trials.csv` or `progress.json`.
     pub fn holds_run(&self) -> bool {
-        self.run_json.exists() || self.csv.exists()
+        self.run_json.exists() || self.csv.exists() || self.progress_json.exists()
     }
 }
 
@@ -62,21 +71,38 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     })
 }
 
-/// Writes `value` as pretty JSON to `path` atomically: a temporary file in the same folder,
-/// flushed and synced, then renamed over the target.
+/// The temporary file `<name>.<pid>.tmp` next to `path`: no two processes share one.
+pub fn temp_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(format!(".{}.tmp", std::process::id()));
+    path.with_file_name(name)
+}
+
+/// Writes `value` as pretty JSON to `path` atomically: [`temp_path`], flushed and synced,
+/// then renamed over the target.
 pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let tmp = path.with_extension("json.tmp");
+    let tmp = write_json_temp(path, value)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        HarnessError::io(path, "writing", e)
+    })
+}
+
+/// Writes `value` as pretty JSON to [`temp_path`] of `path`, synced, and returns the
+/// temporary path (the caller renames it into place or removes it).
+pub fn write_json_temp<T: Serialize>(path: &Path, value: &T) -> Result<PathBuf> {
+    let tmp = temp_path(path);
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| HarnessError::Run(format!("{}: {e}", path.display())))?;
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(text.as_bytes())?;
         f.write_all(b"\n")?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        f.sync_all()
     };
     write().map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         HarnessError::io(path, "writing", e)
-    })
+    })?;
+    Ok(tmp)
 }

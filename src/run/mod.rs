@@ -3,9 +3,13 @@
 
 pub mod csv;
 pub mod files;
+pub mod inputs;
+pub mod lock;
+pub mod progress;
 pub mod record;
 pub mod replay;
 pub mod runner;
 pub mod shards;
 pub mod summary;
 pub mod trial;
+pub mod verify;

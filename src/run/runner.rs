@@ -4,12 +4,14 @@
 //!
 //! Memory is bounded by the chunk size, not the number of trials. Each chunk's rows are
 //! written with a single `write` call and flushed, so an interrupted or killed run leaves
-//! only whole rows (a torn tail from a crash mid-write is cut off by `--resume`).
+//! only whole rows (a torn tail from a crash mid-write is cut off by `--resume`). After each
+//! chunk, `progress.json` records the rows and their SHA-256; `--resume` continues only
+//! from rows that verify ([`crate::run::verify`]). The folder is locked for the whole run.
 
 use std::io::{IsTerminal, Seek, Write};
 use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -18,11 +20,15 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
-use crate::run::csv::{csv_header, csv_rows, read_rows};
+use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
+use crate::run::inputs::{absolute, input_files, InputFile};
+use crate::run::lock::FolderLock;
+use crate::run::progress::RowsDigest;
 use crate::run::record::{Mode, TrialRecord};
 use crate::run::summary::{Summary, Tally, VERSION};
 use crate::run::trial::TrialContext;
+use crate::run::verify::verify_rows;
 use crate::scene::LoadedScene;
 
 /// A shard `index/count` (0-based index): trials `[index·T/count, (index+1)·T/count)`.
@@ -35,7 +41,7 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// Parses `I/N` with 0 ≤ I < N.
+    /// Parses `I/N` with 0 ≤ I < N (the run checks N ≤ trials).
     pub fn parse(s: &str) -> Result<Self> {
         let bad = || {
             HarnessError::arg(
@@ -79,6 +85,12 @@ pub struct RunSettings {
     pub scene_text: String,
     /// Text of the URDF the scene uses.
     pub urdf_text: String,
+    /// Absolute path of the scene file: `replay` resolves the URDF against it.
+    #[serde(default)]
+    pub scene_abs: String,
+    /// Every file the run read (scene, URDF, meshes), with its SHA-256.
+    #[serde(default)]
+    pub inputs: Vec<InputFile>,
     /// `--set` overrides.
     pub overrides: Vec<String>,
     /// Run seed.
@@ -116,6 +128,9 @@ impl RunSettings {
         if a.urdf_text != b.urdf_text {
             d.push("URDF contents".into());
         }
+        if d.is_empty() && a.inputs != b.inputs {
+            d.push(changed_inputs(&a.inputs, &b.inputs));
+        }
         if a.overrides != b.overrides {
             d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
         }
@@ -131,10 +146,25 @@ impl RunSettings {
         if a.shard != b.shard {
             d.push("shard".into());
         }
-        if a.scene_file != b.scene_file && d.is_empty() {
+        if (a.scene_file != b.scene_file || a.scene_abs != b.scene_abs) && d.is_empty() {
             d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
         }
         d
+    }
+}
+
+/// The phrase for input files that differ: the first one changed, gone or new.
+fn changed_inputs(old: &[InputFile], new: &[InputFile]) -> String {
+    for f in old {
+        match new.iter().find(|n| n.path == f.path) {
+            Some(n) if n.sha256 != f.sha256 => return format!("file {} changed", f.path),
+            None => return format!("file {} no longer read", f.path),
+            _ => {}
+        }
+    }
+    match new.iter().find(|n| !old.iter().any(|o| o.path == n.path)) {
+        Some(n) => format!("file {} newly read", n.path),
+        None => "input files".into(),
     }
 }
 
@@ -176,8 +206,9 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
     .clone()
 }
 
-/// The settings of `cfg`, with the text of the URDF its scene uses.
-fn settings_of(cfg: &RunConfig) -> Result<RunSettings> {
+/// The settings of `cfg`, with the text of the URDF its scene uses and the digests of the
+/// files it reads (the meshes as `ctx`'s robot names them).
+pub fn settings_of(cfg: &RunConfig, ctx: &TrialContext) -> Result<RunSettings> {
     let urdf_path = cfg.scene.urdf_path();
     let urdf_text = std::fs::read_to_string(&urdf_path)
         .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
@@ -186,7 +217,9 @@ fn settings_of(cfg: &RunConfig) -> Result<RunSettings> {
         scene_file: cfg.scene.path.display().to_string(),
         scene: cfg.scene.scene.name.clone(),
         scene_text: cfg.scene.text.clone(),
+        inputs: input_files(&cfg.scene.path, &urdf_path, &ctx.robot.urdf)?,
         urdf_text,
+        scene_abs: absolute(&cfg.scene.path).display().to_string(),
         overrides: cfg.scene.overrides.clone(),
         seed: cfg.seed,
         trials: cfg.trials,
@@ -200,14 +233,20 @@ fn settings_of(cfg: &RunConfig) -> Result<RunSettings> {
 /// A fresh run refuses a folder that already holds one unless `cfg.force`; `cfg.resume`
 /// continues one made with the same settings. `summary.json` is written even when the run
 /// fails or is interrupted, and then describes the rows written; an interrupt is
-/// [`HarnessError::Interrupted`].
+/// [`HarnessError::Interrupted`]. The folder is locked first: a folder another process
+/// holds is refused before anything in it is read or removed.
 pub fn run(cfg: &RunConfig, ctx: &TrialContext) -> Result<Summary> {
-    let settings = settings_of(cfg)?;
+    let lock = FolderLock::take(&cfg.out)?;
+    run_locked(cfg, ctx, &lock)
+}
+
+/// [`run`] in a folder whose lock the caller holds (`check` keeps it while it judges).
+pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Result<Summary> {
+    let settings = settings_of(cfg, ctx)?;
     let folder = RunFolder::new(&cfg.out);
-    folder.create_dir()?;
     let range = cfg.shard.map_or(0..cfg.trials, |s| s.range(cfg.trials));
     let mut tally = Tally::new(1 + ctx.scene.sweep.angle_count + ctx.scene.sweep.radii.len());
-    let (mut rows, start) = open_rows(cfg, &folder, &settings, range.start, &mut tally)?;
+    let (mut rows, start) = open_rows(cfg, &folder, &settings, range.clone(), &mut tally)?;
     let mut summary = new_summary(cfg, ctx);
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -256,26 +295,27 @@ fn open_rows(
     cfg: &RunConfig,
     folder: &RunFolder,
     settings: &RunSettings,
-    first: u64,
+    range: Range<u64>,
     tally: &mut Tally,
 ) -> Result<(RowsFile, u64)> {
     let existing = folder.holds_run();
     if existing && cfg.resume {
-        return resume(folder, settings, first, tally);
+        return resume(folder, settings, range, tally);
     }
     if existing && !cfg.force {
         return Err(refusal(folder));
     }
-    Ok((start_fresh(folder, settings)?, first))
+    Ok((start_fresh(folder, settings)?, range.start))
 }
 
-/// `--resume`: checks the folder's `run.json` against `settings`, counts the whole rows of
-/// `trials.csv` into `tally` (the last must be trial `first + rows − 1`), and reopens the
-/// file with a torn last row cut off. Returns the file and the next trial to run.
+/// `--resume`: checks the folder's `run.json` against `settings` and verifies its rows
+/// ([`verify_rows`]: digest, trial sequence, seed, count). Rows after the recorded digest
+/// (written before a kill could record them) are cut and recomputed, as is a torn line.
+/// Counts the kept rows into `tally`; returns the reopened file and the next trial to run.
 fn resume(
     folder: &RunFolder,
     settings: &RunSettings,
-    first: u64,
+    range: Range<u64>,
     tally: &mut Tally,
 ) -> Result<(RowsFile, u64)> {
     let old: RunSettings = std::fs::read_to_string(&folder.run_json)
@@ -289,25 +329,17 @@ fn resume(
         })?;
     if old != *settings {
         return Err(HarnessError::Run(format!(
-            "{}: holds a run with different settings ({}); --resume needs the same scene, overrides, seed, trials, mode and shard, or use --force to start over",
+            "{}: holds a run with different settings ({}); --resume needs the same scene, overrides, seed, trials, mode, shard and input files, or use --force to start over",
             folder.dir.display(),
             old.differences(settings).join(", ")
         )));
     }
-    let (rows, whole) = read_rows(&folder.csv)?;
-    for r in &rows {
+    let v = verify_rows(folder, settings.seed, range.clone())?;
+    for r in &v.records {
         tally.add(r);
     }
-    let start = first + rows.len() as u64;
-    if let Some(last) = rows.last() {
-        if last.trial + 1 != start {
-            return Err(HarnessError::Run(format!(
-                "{}: rows are not the trials of this run in order",
-                folder.csv.display()
-            )));
-        }
-    }
-    Ok((RowsFile::reopen(&folder.csv, whole)?, start))
+    let start = range.start + v.records.len() as u64;
+    Ok((RowsFile::reopen(folder, &v.bytes, v.records.len())?, start))
 }
 
 /// The refusal to start a run in a folder that already holds one (without `--force`),
@@ -327,16 +359,16 @@ fn refusal(folder: &RunFolder) -> HarnessError {
     ))
 }
 
-/// A fresh start: removes an old `trials.csv` and `summary.json`, then writes `run.json`
-/// and a `trials.csv` holding only the header.
+/// A fresh start: removes an old `trials.csv`, `summary.json` and `progress.json`, then
+/// writes `run.json` and a `trials.csv` holding only the header.
 fn start_fresh(folder: &RunFolder, settings: &RunSettings) -> Result<RowsFile> {
-    for p in [&folder.csv, &folder.summary_json] {
+    for p in [&folder.csv, &folder.summary_json, &folder.progress_json] {
         if p.exists() {
             std::fs::remove_file(p).map_err(|e| HarnessError::io(p, "removing old file", e))?;
         }
     }
     write_json_atomic(&folder.run_json, settings)?;
-    RowsFile::create(&folder.csv)
+    RowsFile::create(folder)
 }
 
 /// The summary of a run before any row is counted.
@@ -383,57 +415,66 @@ fn with_quiet_panics<T>(f: impl FnOnce() -> T) -> T {
     out
 }
 
-/// `trials.csv` open for appending whole rows; `len` is the length of its whole rows.
+/// `trials.csv` open for appending whole rows; `digest` covers its whole rows and is
+/// recorded in `progress.json` after every append.
 struct RowsFile {
     file: std::fs::File,
     path: PathBuf,
-    len: u64,
+    progress: PathBuf,
+    digest: RowsDigest,
 }
 
 impl RowsFile {
-    /// Creates the file holding only the header.
-    fn create(path: &Path) -> Result<Self> {
+    /// Records an empty run in `progress.json`, then creates the file holding the header.
+    fn create(folder: &RunFolder) -> Result<Self> {
+        let header = csv_header();
+        let digest = RowsDigest::of(&header, 0);
+        write_json_atomic(&folder.progress_json, &digest.kept())?;
+        let path = &folder.csv;
         let mut file =
             std::fs::File::create(path).map_err(|e| HarnessError::io(path, "creating", e))?;
-        file.write_all(&csv_header())
+        file.write_all(&header)
             .map_err(|e| HarnessError::io(path, "writing", e))?;
-        Self::at_end(file, path)
+        Ok(Self::with(file, folder, digest))
     }
 
-    /// Reopens the file and cuts it to its `whole` leading bytes (dropping a torn row).
-    fn reopen(path: &Path, whole: u64) -> Result<Self> {
+    /// Reopens the file and cuts it to its verified leading `kept` bytes holding `rows`
+    /// rows (dropping unrecorded rows and a torn line); records that in `progress.json`.
+    fn reopen(folder: &RunFolder, kept: &[u8], rows: usize) -> Result<Self> {
+        let path = &folder.csv;
         let mut file = std::fs::OpenOptions::new()
             .write(true)
             .open(path)
             .map_err(|e| HarnessError::io(path, "opening", e))?;
-        file.set_len(whole)
-            .map_err(|e| HarnessError::io(path, "truncating torn row", e))?;
+        file.set_len(kept.len() as u64)
+            .map_err(|e| HarnessError::io(path, "cutting unrecorded rows", e))?;
         file.seek(std::io::SeekFrom::End(0))
             .map_err(|e| HarnessError::io(path, "seeking", e))?;
-        Self::at_end(file, path)
+        let digest = RowsDigest::of(kept, rows as u64);
+        write_json_atomic(&folder.progress_json, &digest.kept())?;
+        Ok(Self::with(file, folder, digest))
     }
 
-    fn at_end(mut file: std::fs::File, path: &Path) -> Result<Self> {
-        let len = file
-            .stream_position()
-            .map_err(|e| HarnessError::io(path, "seeking", e))?;
-        Ok(RowsFile {
+    fn with(file: std::fs::File, folder: &RunFolder, digest: RowsDigest) -> Self {
+        RowsFile {
             file,
-            path: path.to_path_buf(),
-            len,
-        })
+            path: folder.csv.clone(),
+            progress: folder.progress_json.clone(),
+            digest,
+        }
     }
 
-    /// Appends `records` with a single write and flushes; on failure cuts the file back to
-    /// its whole rows, so it never ends in a partly written chunk.
+    /// Appends `records` with a single write and flushes, then records the new extent and
+    /// digest; on a failed write cuts the file back to its whole rows, so it never ends in
+    /// a partly written chunk.
     fn append(&mut self, records: &[TrialRecord]) -> Result<()> {
         let bytes = csv_rows(records);
         if let Err(e) = self.file.write_all(&bytes).and_then(|_| self.file.flush()) {
-            let _ = self.file.set_len(self.len);
+            let _ = self.file.set_len(self.digest.kept().bytes);
             return Err(HarnessError::io(&self.path, "writing rows", e));
         }
-        self.len += bytes.len() as u64;
-        Ok(())
+        self.digest.add(&bytes, records.len() as u64);
+        write_json_atomic(&self.progress, &self.digest.kept())
     }
 
     /// Syncs the file to disk, best effort (the rows are already written).

@@ -539,6 +539,8 @@ mod tests {
             scene: e.scene.clone(),
             scene_text: e.scene_text.clone(),
             urdf_text: e.urdf_text.clone(),
+            scene_abs: String::new(),
+            inputs: Vec::new(),
             overrides: e.overrides.clone(),
             seed: e.seed,
             trials: e.trials,

@@ -1,0 +1,40 @@
+//! One writer per run folder: an OS file lock on `DIR/.lock`, held while a command reads
+//! or writes the folder, so a second process is refused before it inspects or deletes
+//! anything.
+
+use std::fs::{File, OpenOptions, TryLockError};
+use std::path::Path;
+
+use crate::error::{HarnessError, Result};
+use crate::run::files::LOCK_FILE;
+
+/// The held lock of one run folder; released when dropped (or when the process dies).
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: File,
+}
+
+impl FolderLock {
+    /// Creates `dir` if absent and takes its lock without waiting; a folder locked by another
+    /// process is an error naming it.
+    pub fn take(dir: &Path) -> Result<FolderLock> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| HarnessError::io(dir, "creating output folder", e))?;
+        let path = dir.join(LOCK_FILE);
+        let file = OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(|e| HarnessError::io(&path, "opening lock file", e))?;
+        match file.try_lock() {
+            Ok(()) => Ok(FolderLock { _file: file }),
+            Err(TryLockError::WouldBlock) => Err(HarnessError::Run(format!(
+                "{}: in use by another grasp-harness process (it holds {}); wait for it to finish or use another folder",
+                dir.display(),
+                path.display()
+            ))),
+            Err(TryLockError::Error(e)) => Err(HarnessError::io(&path, "locking", e)),
+        }
+    }
+}
