@@ -12,9 +12,11 @@ use crate::analysis::gate::counts::Counts;
 use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
 use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
-use crate::run::files::read_json;
+use crate::run::files::RunFolder;
+use crate::run::finished::finished_run;
+use crate::run::lock::FolderLock;
 use crate::run::record::Mode;
-use crate::run::runner::{RunConfig, Shard};
+use crate::run::runner::{run_locked, RunConfig, Shard};
 use crate::run::trial::TrialContext;
 use crate::scene;
 
@@ -74,9 +76,13 @@ than the baseline's\" gives p < --alpha (default 0.01), or the new rate is below
 (if given). The report prints both rates with Wilson 95% intervals, the p-value, every
 changed setting (old -> new) and the outcomes whose share grew.
 
-With --run DIR the finished run in DIR is judged. Otherwise the scene (--scene, --mode,
---set) is run now with the baseline entry's trial count and seed. With --write the run
-(given or made now) is recorded as the baseline entry for its scene and mode instead.
+With --run DIR the finished whole run in DIR is judged (not a shard: merge shards first);
+its counts come from its trials.csv, verified against its progress.json digest, and its
+recorded input files must be unchanged. Otherwise the scene (--scene, --mode, --set) is
+run now with the baseline entry's trial count and seed into --out; a folder there holding
+a run that check made (marked .check-run, e.g. the previous gate) is overwritten, one
+holding any other run is refused unless --force. With --write the run (given or made now) is recorded
+as the baseline entry for its scene and mode instead.
 
 Exit codes: 0 no regression, 1 regression, 2 error (corrupt baseline, no entry for this
 scene and mode, bad arguments).";
@@ -103,17 +109,21 @@ pub struct CheckArgs {
         conflicts_with = "run"
     )]
     pub set: Vec<String>,
-    /// Worker threads for a run made now (default: all cores).
+    /// Worker threads for a run made now (1..=1024, default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`, overwritten).
+    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`); a run a
+    /// previous check made there is overwritten, any other run is refused without --force.
     #[arg(
         long,
         value_name = "DIR",
         conflicts_with = "run",
-        help = "Output folder of a run made now (default: results/check-<scene>-<mode>, overwritten)"
+        help = "Output folder of a run made now (default: results/check-<scene>-<mode>); a run a previous check made there is overwritten, any other run is refused without --force"
     )]
     pub out: Option<PathBuf>,
+    /// Overwrite an --out folder that holds a run check did not make.
+    #[arg(long, conflicts_with = "run")]
+    pub force: bool,
     /// Significance level of the one-sided test.
     #[arg(long, default_value_t = DEFAULT_ALPHA, value_name = "A")]
     pub alpha: f64,
@@ -160,12 +170,12 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
             std::io::Error::from(std::io::ErrorKind::NotFound),
         ));
     };
-    let run_dir = match &a.run {
-        Some(d) => d.clone(),
+    // The folder stays locked while it is judged: nothing rewrites it under the verdict.
+    let (run_dir, _lock) = match &a.run {
+        Some(d) => (d.clone(), FolderLock::take_existing(d)?),
         None => check_run_now(a, existing.as_ref())?,
     };
-    let settings: crate::run::runner::RunSettings = read_json(&run_dir.join("run.json"))?;
-    let summary: crate::run::summary::Summary = read_json(&run_dir.join("summary.json"))?;
+    let (settings, summary) = finished_run(&run_dir)?;
     if a.write {
         let mut b = existing.unwrap_or_default();
         b.upsert(Entry::from_run(&settings, &summary)?);
@@ -197,8 +207,9 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
 }
 
 /// The run of a `check` without `--run`: the scene run now with the baseline entry's trial
-/// count and seed (or, with `--write`, the given or previous ones). Returns its folder.
-fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<PathBuf> {
+/// count and seed (or, with `--write`, the given or previous ones). Returns its folder,
+/// still locked.
+fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf, FolderLock)> {
     let scene_path = a.scene.clone().unwrap_or_else(default_scene);
     let loaded = scene::load(&scene_path, &a.set)?;
     let (trials, seed) = if a.write {
@@ -229,9 +240,18 @@ fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<PathBuf> 
         quiet: a.quiet,
         report: false,
     };
-    let (cfg, ctx) = prepare_run(&args)?;
-    crate::run::runner::run(&cfg, &ctx)?;
-    Ok(out)
+    let (mut cfg, ctx) = prepare_run(&args)?;
+    cfg.by_check = true;
+    let lock = FolderLock::take(&out)?;
+    let folder = RunFolder::new(&out);
+    if folder.holds_run() && !folder.check_mark.exists() && !a.force {
+        return Err(HarnessError::Run(format!(
+            "{}: already holds a run not made by check; check overwrites only its own runs: use --force or another --out",
+            out.display()
+        )));
+    }
+    run_locked(&cfg, &ctx, &lock)?;
+    Ok((out, lock))
 }
 
 /// Options of `report`.
@@ -313,7 +333,7 @@ pub struct RunArgs {
     /// dynamic: the whole simulated grasp; kinematic: sample, sweep and IK only.
     #[arg(long, value_enum, default_value_t = Mode::Dynamic)]
     pub mode: Mode,
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads, 1..=1024 (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Output folder (default: `results/<scene>-<seed>-<trials>`, with -kinematic appended in
@@ -324,7 +344,8 @@ pub struct RunArgs {
         help = "Output folder (default: results/<scene>-<seed>-<trials>, with -kinematic appended in kinematic mode)"
     )]
     pub out: Option<PathBuf>,
-    /// Run only shard I of N (0-based): trials [I*T/N, (I+1)*T/N). Merge shards with `merge`.
+    /// Run only shard I of N (0-based, 0 <= I < N <= trials): trials [I*T/N, (I+1)*T/N).
+    /// Merge shards with `merge`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
     /// Continue an interrupted run in the output folder (same settings only).
@@ -392,24 +413,33 @@ pub fn default_scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml")
 }
 
+/// The most worker threads a run accepts (`--threads`).
+pub const MAX_THREADS: usize = 1024;
+
 /// Validates run arguments into a run configuration and the trial context.
 pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
     if a.trials == 0 {
         return Err(HarnessError::arg("--trials", "must be at least 1"));
     }
     let threads = match a.threads {
-        Some(0) => return Err(HarnessError::arg("--threads", "must be at least 1")),
+        Some(n) if !(1..=MAX_THREADS).contains(&n) => {
+            return Err(HarnessError::arg(
+                "--threads",
+                format!("{n}: must be 1..={MAX_THREADS}"),
+            ))
+        }
         Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        None => std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS)),
     };
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
     if let Some(s) = shard {
-        if s.range(a.trials).is_empty() {
+        if s.count > a.trials {
             return Err(HarnessError::arg(
                 "--shard",
                 format!(
-                    "shard {} of a {}-trial run holds no trials",
+                    "{}: {} shards of a {}-trial run; need N <= trials (every shard holds a trial)",
                     s.label(),
+                    s.count,
                     a.trials
                 ),
             ));
@@ -439,6 +469,7 @@ pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
         resume: a.resume,
         force: a.force,
         progress: !a.quiet,
+        by_check: false,
     };
     Ok((cfg, ctx))
 }

@@ -113,6 +113,11 @@ fn a_vanished_output_folder_is_a_clear_error() {
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("summary.json"), "{err}");
+    // progress.json (the rows' digest, written after every chunk) is usually the first file
+    // to fail; summary.json when the folder vanishes after the last chunk.
+    assert!(
+        err.contains("summary.json") || err.contains("progress.json"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }

@@ -1,5 +1,5 @@
 //! The run folder's files: their names (`trials.csv`, `run.json`, `summary.json`,
-//! `progress.json`, `.lock`) and their JSON I/O (reading a harness file, writing one
+//! `progress.json`, `.lock`, `.check-run`) and their JSON I/O (reading a harness file, writing one
 //! atomically through a temporary file private to this process).
 
 use std::io::Write;
@@ -18,6 +18,8 @@ pub const SUMMARY_JSON: &str = "summary.json";
 
 /// The recorded extent and digest of `trials.csv` ([`crate::run::progress::Kept`]).
 pub const PROGRESS_JSON: &str = "progress.json";
+/// Marks a folder whose run `check` made: a later `check` may overwrite it.
+pub const CHECK_MARK: &str = ".check-run";
 /// The lock file of the folder ([`crate::run::lock::FolderLock`]).
 pub const LOCK_FILE: &str = ".lock";
 
@@ -34,6 +36,8 @@ pub struct RunFolder {
     pub summary_json: PathBuf,
     /// `progress.json`.
     pub progress_json: PathBuf,
+    /// [`CHECK_MARK`].
+    pub check_mark: PathBuf,
 }
 
 impl RunFolder {
@@ -45,6 +49,7 @@ impl RunFolder {
             run_json: dir.join(RUN_JSON),
             summary_json: dir.join(SUMMARY_JSON),
             progress_json: dir.join(PROGRESS_JSON),
+            check_mark: dir.join(CHECK_MARK),
         }
     }
 

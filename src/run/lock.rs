@@ -15,11 +15,22 @@ pub struct FolderLock {
 }
 
 impl FolderLock {
-    /// Creates `dir` if absent and takes its lock without waiting; a folder locked by another
-    /// process is an error naming it.
+    /// Creates `dir` if absent and takes its lock ([`FolderLock::take_existing`]).
     pub fn take(dir: &Path) -> Result<FolderLock> {
         std::fs::create_dir_all(dir)
             .map_err(|e| HarnessError::io(dir, "creating output folder", e))?;
+        Self::take_existing(dir)
+    }
+
+    /// Takes the lock of the existing folder `dir` without waiting; a missing folder, or one
+    /// locked by another process, is an error naming it.
+    pub fn take_existing(dir: &Path) -> Result<FolderLock> {
+        if !dir.is_dir() {
+            return Err(HarnessError::Run(format!(
+                "{}: no such run folder",
+                dir.display()
+            )));
+        }
         let path = dir.join(LOCK_FILE);
         let file = OpenOptions::new()
             .create(true)

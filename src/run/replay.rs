@@ -10,6 +10,7 @@ use crate::error::{HarnessError, Result};
 use crate::grasp::sweep::SweepResult;
 use crate::run::csv::{csv_rows, read_rows};
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
+use crate::run::inputs::check_inputs;
 use crate::run::record::TrialRecord;
 use crate::run::runner::RunSettings;
 use crate::run::trial::TrialContext;
@@ -25,9 +26,16 @@ pub struct Replay {
     pub reproduced: bool,
 }
 
-/// Rebuilds the trial context of a recorded run (refusing if the URDF changed since).
+/// Rebuilds the trial context of a recorded run from its recorded absolute scene path (so
+/// from any working folder), refusing if a file it read (scene, URDF, mesh) changed since.
 pub fn context_of(settings: &RunSettings) -> Result<TrialContext> {
-    let scene_path = Path::new(&settings.scene_file);
+    check_inputs(&settings.inputs)?;
+    let recorded = if settings.scene_abs.is_empty() {
+        &settings.scene_file
+    } else {
+        &settings.scene_abs
+    };
+    let scene_path = Path::new(recorded);
     let loaded = scene::load_str(scene_path, &settings.scene_text, &settings.overrides)?;
     let urdf_path = loaded.urdf_path();
     let now = std::fs::read_to_string(&urdf_path)

@@ -153,6 +153,20 @@ impl RunSettings {
     }
 }
 
+impl RunSettings {
+    /// A tally with every key of this run's scene at zero, to recount its rows into.
+    pub fn empty_tally(&self) -> Result<Tally> {
+        let path = std::path::Path::new(&self.scene_file);
+        let loaded = crate::scene::load_str(path, &self.scene_text, &self.overrides)?;
+        Ok(empty_tally(&loaded.scene))
+    }
+}
+
+/// A tally with every outcome, candidate index of `scene`'s sweep and rejection at zero.
+fn empty_tally(scene: &crate::scene::Scene) -> Tally {
+    Tally::new(1 + scene.sweep.angle_count + scene.sweep.radii.len())
+}
+
 /// The phrase for input files that differ: the first one changed, gone or new.
 fn changed_inputs(old: &[InputFile], new: &[InputFile]) -> String {
     for f in old {
@@ -190,6 +204,10 @@ pub struct RunConfig {
     pub force: bool,
     /// Show progress on stderr.
     pub progress: bool,
+    /// Made by `check`: a fresh start marks the folder as check's own
+    /// ([`crate::run::files::CHECK_MARK`]), which a later `check` may overwrite; any other
+    /// fresh start removes the mark.
+    pub by_check: bool,
 }
 
 /// The set once SIGINT/SIGTERM arrives.
@@ -245,7 +263,7 @@ pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Re
     let settings = settings_of(cfg, ctx)?;
     let folder = RunFolder::new(&cfg.out);
     let range = cfg.shard.map_or(0..cfg.trials, |s| s.range(cfg.trials));
-    let mut tally = Tally::new(1 + ctx.scene.sweep.angle_count + ctx.scene.sweep.radii.len());
+    let mut tally = empty_tally(&ctx.scene);
     let (mut rows, start) = open_rows(cfg, &folder, &settings, range.clone(), &mut tally)?;
     let mut summary = new_summary(cfg, ctx);
 
@@ -305,7 +323,7 @@ fn open_rows(
     if existing && !cfg.force {
         return Err(refusal(folder));
     }
-    Ok((start_fresh(folder, settings)?, range.start))
+    Ok((start_fresh(folder, settings, cfg.by_check)?, range.start))
 }
 
 /// `--resume`: checks the folder's `run.json` against `settings` and verifies its rows
@@ -360,12 +378,22 @@ fn refusal(folder: &RunFolder) -> HarnessError {
 }
 
 /// A fresh start: removes an old `trials.csv`, `summary.json` and `progress.json`, then
-/// writes `run.json` and a `trials.csv` holding only the header.
-fn start_fresh(folder: &RunFolder, settings: &RunSettings) -> Result<RowsFile> {
-    for p in [&folder.csv, &folder.summary_json, &folder.progress_json] {
+/// writes `run.json` and a `trials.csv` holding only the header; the check mark is set
+/// if `by_check`, else removed.
+fn start_fresh(folder: &RunFolder, settings: &RunSettings, by_check: bool) -> Result<RowsFile> {
+    let mark = &folder.check_mark;
+    for p in [
+        &folder.csv,
+        &folder.summary_json,
+        &folder.progress_json,
+        mark,
+    ] {
         if p.exists() {
             std::fs::remove_file(p).map_err(|e| HarnessError::io(p, "removing old file", e))?;
         }
+    }
+    if by_check {
+        std::fs::write(mark, b"").map_err(|e| HarnessError::io(mark, "writing", e))?;
     }
     write_json_atomic(&folder.run_json, settings)?;
     RowsFile::create(folder)
@@ -474,7 +502,9 @@ impl RowsFile {
             return Err(HarnessError::io(&self.path, "writing rows", e));
         }
         self.digest.add(&bytes, records.len() as u64);
-        write_json_atomic(&self.progress, &self.digest.kept())
+        write_json_atomic(&self.progress, &self.digest.kept()).map_err(|e| {
+            HarnessError::Run(format!("{}: recording its rows: {e}", self.path.display()))
+        })
     }
 
     /// Syncs the file to disk, best effort (the rows are already written).

@@ -1,16 +1,21 @@
-//! `merge`: checks that shard folders belong to one run and writes the merged run, whose
-//! `trials.csv` is byte-identical to an unsharded run's.
+//! `merge`: checks that shard folders are all the shards of one run, verifies each shard's
+//! rows ([`verify_complete`]), and writes the merged run — `trials.csv` byte-identical to
+//! an unsharded run's, its summary recounted from the rows — through temporary files
+//! renamed into place only once all are written.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{HarnessError, Result};
-use crate::run::csv::{csv_header, read_rows};
-use crate::run::files::{
-    read_json, write_json_atomic, RunFolder, RUN_JSON, SUMMARY_JSON, TRIALS_CSV,
-};
+use crate::run::csv::csv_header;
+use crate::run::files::{read_json, temp_path, write_json_temp, RunFolder, RUN_JSON, SUMMARY_JSON};
+use crate::run::inputs::absolute;
+use crate::run::lock::FolderLock;
+use crate::run::progress::RowsDigest;
 use crate::run::runner::{RunSettings, Shard};
-use crate::run::summary::{Summary, Tally};
+use crate::run::summary::Summary;
+use crate::run::verify::verify_complete;
 
 /// One shard folder as read for merging: its `run.json` and `summary.json`.
 struct ShardDir {
@@ -19,11 +24,12 @@ struct ShardDir {
     dir: PathBuf,
 }
 
-/// Merges the shard folders `dirs` into `out`. Returns the merged summary.
+/// Merges the shard folders `dirs` into `out` (locked meanwhile). Returns the summary.
 ///
-/// Refuses shards of different runs, of different shard counts, given twice, incomplete or
-/// missing, a shard whose rows are not its trials in order or disagree with its
-/// `summary.json`, and an `out` that already holds a run (unless `force`).
+/// Refuses shards of different runs, of different shard counts, given twice, missing, or
+/// whose rows do not verify as exactly their trials; an `out` that is one of the shard
+/// folders; and an `out` that already holds a run (unless `force`). On failure `out` is
+/// left as it was.
 pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {
     if dirs.is_empty() {
         return Err(HarnessError::arg(
@@ -31,25 +37,87 @@ pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {
             "give at least one shard folder",
         ));
     }
+    let out_abs = absolute(out);
+    if let Some(d) = dirs.iter().find(|d| absolute(d) == out_abs) {
+        return Err(HarnessError::arg(
+            "--out",
+            format!(
+                "{} is one of the shard folders; merge into another folder",
+                d.display()
+            ),
+        ));
+    }
+    let _lock = FolderLock::take(out)?;
     let shards = read_shards(dirs)?;
     let base = check_one_run(&shards)?;
-
     let folder = RunFolder::new(out);
-    folder.create_dir()?;
     if folder.holds_run() && !force {
         return Err(HarnessError::Run(format!(
             "{}: already holds a run; use --force to overwrite",
             out.display()
         )));
     }
-    let (tally, wall) = concatenate(&shards, &folder)?;
+    let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let result = write_temps(&shards, &base, &folder, &mut temps).and_then(|summary| {
+        for (tmp, dest) in &temps {
+            std::fs::rename(tmp, dest).map_err(|e| HarnessError::io(dest, "renaming", e))?;
+        }
+        Ok(summary)
+    });
+    if result.is_err() {
+        for (tmp, _) in &temps {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+    result
+}
+
+/// Writes the merged `trials.csv`, `progress.json`, `run.json` and `summary.json` as
+/// temporary files, pushing each (temporary, destination) pair onto `temps` as it is
+/// created. Returns the merged summary, counted from the rows.
+fn write_temps(
+    shards: &[ShardDir],
+    base: &RunSettings,
+    folder: &RunFolder,
+    temps: &mut Vec<(PathBuf, PathBuf)>,
+) -> Result<Summary> {
+    let tmp = temp_path(&folder.csv);
+    temps.push((tmp.clone(), folder.csv.clone()));
+    let mut file =
+        std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, "creating", e))?;
+    let header = csv_header();
+    let mut digest = RowsDigest::of(&header, 0);
+    let mut tally = base.empty_tally()?;
+    let mut wall = 0.0;
+    file.write_all(&header)
+        .map_err(|e| HarnessError::io(&tmp, "writing", e))?;
+    let mut ordered: Vec<&ShardDir> = shards.iter().collect();
+    ordered.sort_by_key(|s| s.settings.shard.map(|x| x.index));
+    for s in ordered {
+        let range = s.settings.shard.expect("checked").range(base.trials);
+        let v = verify_complete(&RunFolder::new(&s.dir), base.seed, range)?;
+        let rows = &v.bytes[header.len()..];
+        file.write_all(rows)
+            .map_err(|e| HarnessError::io(&tmp, "writing", e))?;
+        digest.add(rows, v.records.len() as u64);
+        v.records.iter().for_each(|r| tally.add(r));
+        wall += s.summary.wall_seconds;
+    }
+    file.sync_all()
+        .map_err(|e| HarnessError::io(&tmp, "syncing", e))?;
     let mut summary = shards[0].summary.clone();
     summary.shard = None;
     summary.set_tally(&tally);
     summary.complete = tally.trials == base.trials;
     summary.set_timing(wall, tally.trials);
-    write_json_atomic(&folder.run_json, &base)?;
-    write_json_atomic(&folder.summary_json, &summary)?;
+    let progress = write_json_temp(&folder.progress_json, &digest.kept());
+    temps.push((progress?, folder.progress_json.clone()));
+    temps.push((
+        write_json_temp(&folder.run_json, base)?,
+        folder.run_json.clone(),
+    ));
+    let sum = write_json_temp(&folder.summary_json, &summary)?;
+    temps.push((sum, folder.summary_json.clone()));
     Ok(summary)
 }
 
@@ -66,8 +134,8 @@ fn read_shards(dirs: &[PathBuf]) -> Result<Vec<ShardDir>> {
         .collect()
 }
 
-/// Checks that `shards` (at least one) are all the complete shards of one run, each once.
-/// Returns that run's settings without a shard.
+/// Checks that `shards` (at least one) are all the shards of one run, each once. Returns
+/// that run's settings without a shard. Nothing is allocated per shard of the count.
 fn check_one_run(shards: &[ShardDir]) -> Result<RunSettings> {
     let first = &shards[0];
     let count = first.settings.shard.map(|s| s.count).ok_or_else(|| {
@@ -78,10 +146,10 @@ fn check_one_run(shards: &[ShardDir]) -> Result<RunSettings> {
     })?;
     let mut base = first.settings.clone();
     base.shard = None;
-    let mut seen: Vec<Option<&Path>> = vec![None; count as usize];
+    let mut seen: BTreeMap<u64, &Path> = BTreeMap::new();
     for s in shards {
         let sh = check_shard(s, &base, count, &first.dir)?;
-        if let Some(prev) = seen[sh.index as usize] {
+        if let Some(prev) = seen.insert(sh.index, &s.dir) {
             return Err(HarnessError::Run(format!(
                 "shard {} given twice: {} and {}",
                 sh.label(),
@@ -89,39 +157,36 @@ fn check_one_run(shards: &[ShardDir]) -> Result<RunSettings> {
                 s.dir.display()
             )));
         }
-        if !s.summary.complete {
-            return Err(HarnessError::Run(format!(
-                "{}: shard {} is incomplete ({} trials written); finish it with --resume",
-                s.dir.display(),
-                sh.label(),
-                s.summary.trials
-            )));
-        }
-        seen[sh.index as usize] = Some(&s.dir);
     }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(i, _)| format!("{i}/{count}"))
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !seen.contains_key(i))
+        .take(10)
+        .map(|i| format!("{i}/{count}"))
         .collect();
     if !missing.is_empty() {
+        let more = count - seen.len() as u64 - missing.len() as u64;
+        let tail = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
         return Err(HarnessError::Run(format!(
-            "missing shard(s): {}",
+            "missing shard(s): {}{tail}",
             missing.join(", ")
         )));
     }
     Ok(base)
 }
 
-/// Checks that shard `s` is a shard of `count` parts of the run `base` (the settings of
-/// the first shard folder, `first_dir`, without its shard). Returns its shard.
+/// Checks that shard `s` is a shard of `count` parts (at most one per trial) of the run
+/// `base` (the settings of the first shard folder, `first_dir`, without its shard).
+/// Returns its shard.
 fn check_shard(s: &ShardDir, base: &RunSettings, count: u64, first_dir: &Path) -> Result<Shard> {
     let mut unsharded = s.settings.clone();
     unsharded.shard = None;
     if unsharded != *base {
         return Err(HarnessError::Run(format!(
-            "{}: belongs to another run than {} (scene, URDF, overrides, seed, trials, mode or harness version differ)",
+            "{}: belongs to another run than {} (scene, URDF, input files, overrides, seed, trials, mode or harness version differ)",
             s.dir.display(),
             first_dir.display()
         )));
@@ -137,69 +202,13 @@ fn check_shard(s: &ShardDir, base: &RunSettings, count: u64, first_dir: &Path) -
             sh.count
         )));
     }
+    if sh.index >= sh.count || sh.count > base.trials {
+        return Err(HarnessError::Run(format!(
+            "{}: shard {} of a {}-trial run is not a valid shard (need I < N <= trials)",
+            s.dir.join(RUN_JSON).display(),
+            sh.label(),
+            base.trials
+        )));
+    }
     Ok(sh)
-}
-
-/// Writes the shards' rows in shard order under one header to the folder's `trials.csv`
-/// (through `trials.csv.tmp`, renamed once complete). Returns the shards' summed tallies
-/// and wall-clock seconds.
-fn concatenate(shards: &[ShardDir], folder: &RunFolder) -> Result<(Tally, f64)> {
-    let tmp = folder.dir.join("trials.csv.tmp");
-    let mut file =
-        std::fs::File::create(&tmp).map_err(|e| HarnessError::io(&tmp, "creating", e))?;
-    file.write_all(&csv_header())
-        .map_err(|e| HarnessError::io(&tmp, "writing", e))?;
-    let mut tally: Option<Tally> = None;
-    let mut wall = 0.0;
-    let mut ordered: Vec<&ShardDir> = shards.iter().collect();
-    ordered.sort_by_key(|s| s.settings.shard.map(|x| x.index));
-    for s in ordered {
-        let t = append_shard(&mut file, &tmp, s)?;
-        match &mut tally {
-            None => tally = Some(t),
-            Some(all) => all.merge(&t),
-        }
-        wall += s.summary.wall_seconds;
-    }
-    file.sync_all()
-        .map_err(|e| HarnessError::io(&tmp, "syncing", e))?;
-    std::fs::rename(&tmp, &folder.csv).map_err(|e| HarnessError::io(&folder.csv, "renaming", e))?;
-    Ok((tally.expect("at least one shard"), wall))
-}
-
-/// Appends the rows of shard `s` (without header) to `file` (at `tmp`), after checking they
-/// are exactly its trials in order and that its `summary.json` outcome counts match them.
-/// Returns the shard's tally from its `summary.json`.
-fn append_shard(file: &mut std::fs::File, tmp: &Path, s: &ShardDir) -> Result<Tally> {
-    let range = s.settings.shard.expect("checked").range(s.settings.trials);
-    let path = s.dir.join(TRIALS_CSV);
-    let (rows, whole) = read_rows(&path)?;
-    let indices: Vec<u64> = rows.iter().map(|r| r.trial).collect();
-    if indices != range.clone().collect::<Vec<_>>() {
-        return Err(HarnessError::Run(format!(
-            "{}: rows are not trials {}..{} in order (missing or repeated trials)",
-            path.display(),
-            range.start,
-            range.end
-        )));
-    }
-    let bytes = std::fs::read(&path).map_err(|e| HarnessError::io(&path, "reading", e))?;
-    file.write_all(&bytes[csv_header().len()..whole as usize])
-        .map_err(|e| HarnessError::io(tmp, "writing", e))?;
-    let mut recount = Tally::new(0);
-    for r in &rows {
-        recount.add(r);
-    }
-    let t = s.summary.tally();
-    if recount
-        .outcomes
-        .iter()
-        .any(|(k, v)| t.outcomes.get(k) != Some(v))
-    {
-        return Err(HarnessError::Run(format!(
-            "{}: summary.json does not match its trials.csv",
-            s.dir.display()
-        )));
-    }
-    Ok(t)
 }

@@ -73,11 +73,7 @@ pub fn verify_rows(folder: &RunFolder, seed: u64, range: Range<u64>) -> Result<V
 
 /// Verifies that `folder` holds exactly the rows of trials `range` (see [`verify_rows`]),
 /// all recorded and nothing after them; returns them.
-pub fn verify_complete(
-    folder: &RunFolder,
-    seed: u64,
-    range: Range<u64>,
-) -> Result<Vec<TrialRecord>> {
+pub fn verify_complete(folder: &RunFolder, seed: u64, range: Range<u64>) -> Result<VerifiedRows> {
     let want = range.end - range.start;
     let v = verify_rows(folder, seed, range)?;
     let bad = |what: String| HarnessError::Run(format!("{}: {what}", folder.csv.display()));
@@ -94,7 +90,7 @@ pub fn verify_complete(
             v.records.len()
         )));
     }
-    Ok(v.records)
+    Ok(v)
 }
 
 /// Checks that `rows` are trials `range.start, range.start + 1, …` of `seed`, at most all of

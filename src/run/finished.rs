@@ -1,0 +1,42 @@
+//! A finished whole run as `check` judges it: its `run.json`, its input files unchanged,
+//! its rows verified complete, and a summary whose counts are recounted from those rows
+//! (an edited `summary.json` cannot change a verdict).
+
+use std::path::Path;
+
+use crate::error::{HarnessError, Result};
+use crate::run::files::{read_json, RunFolder};
+use crate::run::inputs::check_inputs;
+use crate::run::runner::RunSettings;
+use crate::run::summary::Summary;
+use crate::run::verify::verify_complete;
+
+/// The settings of the finished whole run in `dir` and its summary counted from its rows.
+///
+/// Refuses a shard folder, a run whose recorded input files changed, and rows that do not
+/// verify as exactly the run's trials.
+pub fn finished_run(dir: &Path) -> Result<(RunSettings, Summary)> {
+    let folder = RunFolder::new(dir);
+    let settings: RunSettings = read_json(&folder.run_json)?;
+    if let Some(s) = settings.shard {
+        return Err(HarnessError::Run(format!(
+            "{}: holds shard {} of a run; only whole runs are judged: merge the shards first",
+            dir.display(),
+            s.label()
+        )));
+    }
+    check_inputs(&settings.inputs)?;
+    let v = verify_complete(&folder, settings.seed, 0..settings.trials)?;
+    let mut tally = settings.empty_tally()?;
+    v.records.iter().for_each(|r| tally.add(r));
+    let mut summary: Summary = read_json(&folder.summary_json)?;
+    summary.scene = settings.scene.clone();
+    summary.mode = settings.mode.as_str().to_string();
+    summary.seed = settings.seed;
+    summary.trials_requested = settings.trials;
+    summary.shard = None;
+    summary.overrides = settings.overrides.clone();
+    summary.set_tally(&tally);
+    summary.complete = true;
+    Ok((settings, summary))
+}
