@@ -13,7 +13,7 @@ fn a_second_process_on_a_running_folder_is_refused_and_touches_nothing() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("running");
     let o = out.to_str().unwrap();
-    let mut first = Command::new(env!("CARGO_BIN_EXE_grasp-harness"))
+    let first = Command::new(env!("CARGO_BIN_EXE_grasp-harness"))
         .args(["--trials", "160", "--threads", "1", "--quiet", "--out", o])
         .current_dir(repo())
         .stdout(Stdio::null())
