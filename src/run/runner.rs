@@ -657,11 +657,11 @@ impl Progress {
                 } else {
                     format!(", success so far {:.1}%", 100.0 * s as f64 / c as f64)
                 };
-                eprintln!(
+                crate::console::warn_line(&format!(
                     "progress: {d}/{} trials ({:.0}%), {rate:.1} trials/s{sr}",
                     self.total,
                     100.0 * d as f64 / self.total.max(1) as f64
-                );
+                ));
             }
         }
     }
