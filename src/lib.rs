@@ -19,6 +19,7 @@ pub mod error;
 pub mod geometry;
 pub mod grasp;
 pub mod outcome;
+pub mod panics;
 pub mod robot;
 pub mod run;
 pub mod scene;

@@ -122,3 +122,14 @@ fn the_fuzz_seed_loads() {
     let model = RobotModel::from_urdf(urdf, &path, &cfg()).unwrap();
     assert!(model.tcp_pose(&model.home).translation.vector.norm() > 0.1);
 }
+
+/// Found by fuzzing (urdf_load, 08:25): an attribute with an unbound namespace prefix made
+/// urdf-rs's XML layer (RustyXML) panic while re-serialising; now a one-line error.
+#[test]
+fn an_unbound_namespace_prefix_is_an_error_not_a_panic() {
+    let text = "xis xyz=\"0\x00\x00\x00\x00\x00\x00\x01? 1 0\"/><limit xmlns=\"-1\x00\x00\x00\x00\":miiZz=\"+\x00\x00\x00\x00\x00\x00\x00y=\x0a\x0a\x0a\x0a\x0a\x0a\x0a\x07\x0aR\x0a\x0a\x0a\x0a<oquot\x00C\x00\x00\x00\x00\x01? 1 0\"/>x=\"0r ";
+    let path = Path::new("/nonexistent/x.urdf");
+    let err = parse_urdf(text, path).unwrap_err().to_string();
+    assert!(err.contains("malformed URDF"), "{err}");
+    assert!(!err.contains('\n'), "one line: {err}");
+}

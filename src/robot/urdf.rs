@@ -53,7 +53,11 @@ pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
 /// collision mesh that is not found is an error; visual meshes are never used, so one that
 /// is not found is left as written.
 pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
-    let mut robot = urdf_rs::read_from_string(text).map_err(|e| {
+    // urdf-rs's XML layer (RustyXML) panics on some malformed input (an unbound namespace
+    // prefix, found by fuzzing): that is malformed XML too, not a crash.
+    let parsed = crate::panics::catch_quietly(|| urdf_rs::read_from_string(text))
+        .map_err(|m| urdf_err(path, format!("malformed URDF: {}", one_line(&m))))?;
+    let mut robot = parsed.map_err(|e| {
         urdf_err(
             path,
             format!("malformed URDF: {}", one_line(&e.to_string())),

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
+use crate::panics::{panic_message, with_quiet_panics};
 use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
 use crate::run::inputs::{absolute, input_files, InputFile};
@@ -433,16 +434,6 @@ fn chunk_size(mode: Mode, threads: usize) -> u64 {
     }
 }
 
-/// Runs `f` with the panic hook silenced: trial panics are outcomes, not crashes, so their
-/// messages stay off the terminal. The previous hook is restored afterwards.
-fn with_quiet_panics<T>(f: impl FnOnce() -> T) -> T {
-    let old_hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let out = f();
-    std::panic::set_hook(old_hook);
-    out
-}
-
 /// `trials.csv` open for appending whole rows; `digest` covers its whole rows and is
 /// recorded in `progress.json` after every append.
 struct RowsFile {
@@ -588,16 +579,6 @@ pub fn guarded(ctx: &TrialContext, trial: u64, f: impl FnOnce() -> TrialRecord) 
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
         Err(payload) => ctx.panicked(trial, &panic_message(&payload)),
-    }
-}
-
-fn panic_message(payload: &Box<dyn std::any::Any + Send>) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        s.to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".to_string()
     }
 }
 
