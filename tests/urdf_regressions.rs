@@ -1,6 +1,9 @@
 //! Regression tests for URDF inputs found by fuzzing (fuzz/fuzz_targets/urdf_load.rs):
 //! each must be a clear error, never a panic.
 
+mod common;
+use common::chain_config;
+
 use std::path::Path;
 
 use grasp_harness::robot::model::RobotConfig;
@@ -8,16 +11,7 @@ use grasp_harness::robot::model::RobotModel;
 use grasp_harness::robot::urdf::parse_urdf;
 
 fn cfg() -> RobotConfig {
-    RobotConfig {
-        urdf: "x.urdf".into(),
-        arm_joints: vec!["j1".into(), "j2".into()],
-        finger_joints: vec!["f1".into(), "f2".into()],
-        finger_links: vec!["l3".into(), "l4".into()],
-        tcp_link: "l2".into(),
-        tcp_offset: [0.0, 0.0, 0.1],
-        home: vec![0.0, 0.0],
-        finger_open: 0.01,
-    }
+    chain_config()
 }
 
 const LINKS: &str = r#"

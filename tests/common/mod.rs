@@ -78,3 +78,18 @@ pub fn default_scene_text() -> String {
         &format!("urdf = \"{}\"", scene("panda.urdf").display()),
     )
 }
+
+/// The robot section for the small test chains (and the fuzz seed, fuzz/seeds/urdf_load):
+/// arm joints j1, j2, fingers f1, f2 on links l3, l4, TCP on l2.
+pub fn chain_config() -> grasp_harness::robot::model::RobotConfig {
+    grasp_harness::robot::model::RobotConfig {
+        urdf: "x.urdf".into(),
+        arm_joints: vec!["j1".into(), "j2".into()],
+        finger_joints: vec!["f1".into(), "f2".into()],
+        finger_links: vec!["l3".into(), "l4".into()],
+        tcp_link: "l2".into(),
+        tcp_offset: [0.0, 0.0, 0.1],
+        home: vec![0.0, 0.0],
+        finger_open: 0.01,
+    }
+}
