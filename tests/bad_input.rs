@@ -13,20 +13,7 @@ fn run_edited(
     let text = edit(default_scene_text());
     let path = write(dir.path(), "scene.toml", &text);
     let out = dir.path().join("out");
-    let mut args = vec![
-        "run",
-        "--mode",
-        "kinematic",
-        "--trials",
-        "2",
-        "--quiet",
-        "--scene",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    (harness(&args), dir)
+    (run_two_kinematic(&path, &out, extra), dir)
 }
 
 fn replace(from: &'static str, to: &'static str) -> impl Fn(String) -> String {

@@ -7,24 +7,8 @@ use common::*;
 
 fn run_with(scene_file: &str, sets: &[&str]) -> std::process::Output {
     let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("out");
-    let path = scene(scene_file);
-    let mut args = vec![
-        "run",
-        "--mode",
-        "kinematic",
-        "--trials",
-        "2",
-        "--quiet",
-        "--scene",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    harness(&args)
+    let extra: Vec<&str> = sets.iter().flat_map(|s| ["--set", s]).collect();
+    run_two_kinematic(&scene(scene_file), &d.path().join("out"), &extra)
 }
 
 #[test]

@@ -93,3 +93,21 @@ pub fn chain_config() -> grasp_harness::robot::model::RobotConfig {
         finger_open: 0.01,
     }
 }
+
+/// Runs two kinematic trials of `scene` into `out`, with `extra` arguments appended.
+pub fn run_two_kinematic(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        "--mode",
+        "kinematic",
+        "--trials",
+        "2",
+        "--quiet",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    harness(&args)
+}
