@@ -127,3 +127,32 @@ fn an_unbound_namespace_prefix_is_an_error_not_a_panic() {
     assert!(err.contains("malformed URDF"), "{err}");
     assert!(!err.contains('\n'), "one line: {err}");
 }
+
+#[test]
+fn undeclared_tool_namespaces_are_declared_and_ignored() {
+    // As the UR5e and the 2F-85 ship: `drake:` attributes and elements, never declared.
+    let text = format!(
+        "<robot name=\"r\">{LINKS}{}<drake:collision_filter_group name=\"g\"><drake:member link=\"l1\"/></drake:collision_filter_group></robot>",
+        J2.replace("velocity=\"1\"/>", "velocity=\"1\" drake:acceleration=\"2.5\"/>")
+    );
+    let path = Path::new("/nonexistent/x.urdf");
+    let urdf = parse_urdf(&text, path).expect("parses");
+    assert_eq!(urdf.joints.len(), 4);
+    let m = RobotModel::from_urdf(urdf, path, &cfg()).expect("loads");
+    assert_eq!(m.chain.len(), 3);
+}
+
+#[test]
+fn the_vendor_ur5e_and_2f85_files_parse() {
+    let Some(shared) = common::shared() else {
+        return;
+    };
+    for (file, joints) in [
+        ("robots/ur5e/ur5e.urdf", 10),
+        ("robots/robotiq_2f_85/urdf/robotiq_2f_85.urdf", 11),
+    ] {
+        let urdf = grasp_harness::robot::urdf::read_urdf(&shared.join(file))
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(urdf.joints.len(), joints, "{file}");
+    }
+}

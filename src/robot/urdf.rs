@@ -55,7 +55,8 @@ pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
 pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     // urdf-rs's XML layer (RustyXML) panics on some malformed input (an unbound namespace
     // prefix, found by fuzzing): that is malformed XML too, not a crash.
-    let parsed = crate::panics::catch_quietly(|| urdf_rs::read_from_string(text))
+    let text = declare_prefixes(text);
+    let parsed = crate::panics::catch_quietly(|| urdf_rs::read_from_string(&text))
         .map_err(|m| urdf_err(path, format!("malformed URDF: {}", one_line(&m))))?;
     let mut robot = parsed.map_err(|e| {
         urdf_err(
@@ -88,6 +89,57 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
         }
     }
     Ok(robot)
+}
+
+/// Vendors' URDFs use tool-specific XML namespaces without declaring them (`drake:` in the
+/// UR5e's `<limit drake:acceleration=…>` and the 2F-85's `<drake:collision_filter_group>`),
+/// which urdf-rs's XML layer rejects as unbound prefixes. Declares every prefix used in a tag
+/// or attribute name and not declared on the root `<robot>` element, so those elements parse
+/// and are ignored like any unknown element. Text without a `<robot` tag is left alone.
+pub fn declare_prefixes(text: &str) -> std::borrow::Cow<'_, str> {
+    let Some(root) = find_root(text) else {
+        return text.into();
+    };
+    let mut prefixes: Vec<&str> = Vec::new();
+    let bytes = text.as_bytes();
+    for (i, _) in text.match_indices(':') {
+        // A name `p:local` starts after `<`, `</` or whitespace inside a tag.
+        let start = text[..i]
+            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
+            .map_or(0, |k| k + 1);
+        let prefix = &text[start..i];
+        let before = start.checked_sub(1).map(|k| bytes[k]);
+        let after_ok = bytes.get(i + 1).is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_');
+        let named = matches!(before, Some(b'<' | b'/' | b' ' | b'\t' | b'\n' | b'\r'));
+        if !named || !after_ok || prefix.is_empty() || prefix == "xmlns" || prefix == "xml" {
+            continue;
+        }
+        if !prefix.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+            continue;
+        }
+        if !prefixes.contains(&prefix) && !text.contains(&format!("xmlns:{prefix}=")) {
+            prefixes.push(prefix);
+        }
+    }
+    if prefixes.is_empty() {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 64 * prefixes.len());
+    out.push_str(&text[..root]);
+    for p in prefixes {
+        out.push_str(&format!(" xmlns:{p}=\"urn:grasp-harness:undeclared:{p}\""));
+    }
+    out.push_str(&text[root..]);
+    out.into()
+}
+
+/// Byte offset just after `<robot` of the root element's start tag.
+fn find_root(text: &str) -> Option<usize> {
+    text.match_indices("<robot").find_map(|(i, m)| {
+        let end = i + m.len();
+        let next = text.as_bytes().get(end)?;
+        (next.is_ascii_whitespace() || *next == b'>' || *next == b'/').then_some(end)
+    })
 }
 
 /// [`resolve_mesh`] as a path string, or the places tried as one list.
