@@ -6,12 +6,13 @@ use grasp_harness::{robot::model::RobotModel, scene};
 fn main() {
     let sets: Vec<String> = std::env::args().skip(1).collect();
     let s = scene::load(std::path::Path::new("scenes/default.toml"), &sets).unwrap();
-    let robot = RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap();
+    let robot = RobotModel::load(&s.robot_files(), &s.scene.robot, &s.scene.gripper).unwrap();
     let dynx = grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).unwrap();
     let home = robot.home.clone();
     let plan = MotionPlan {
         home: home.clone(),
-        finger_open: 0.04,
+        gripper_open: 0.04,
+        gripper_closed: 0.0,
         pregrasp: home.clone(),
         approach: vec![home.clone(), home.clone()],
         lift: vec![home.clone(), home.clone()],

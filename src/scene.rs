@@ -12,8 +12,9 @@ use crate::grasp::acceptance::AcceptanceConfig;
 use crate::grasp::sampling::{CylinderConfig, TableConfig};
 use crate::grasp::seed::SweepParams;
 use crate::grasp::sweep::SweepConfig;
+use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
-use crate::robot::model::RobotConfig;
+use crate::robot::model::{RobotConfig, RobotFiles};
 use crate::sim::motion::MotionConfig;
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::Thresholds;
@@ -32,6 +33,8 @@ pub struct Scene {
     pub description: String,
     /// The arm.
     pub robot: RobotConfig,
+    /// The gripper: its drive, pads and, for a separate gripper URDF, its mount.
+    pub gripper: GripperConfig,
     /// The sampled cylinder.
     pub cylinder: CylinderConfig,
     /// The table.
@@ -78,8 +81,20 @@ impl Scene {
 impl LoadedScene {
     /// The URDF path, resolved against the scene file's folder.
     pub fn urdf_path(&self) -> PathBuf {
-        let dir = self.path.parent().unwrap_or_else(|| Path::new("."));
-        dir.join(&self.scene.robot.urdf)
+        self.dir().join(&self.scene.robot.urdf)
+    }
+
+    /// The robot's URDF files (arm, and a separate gripper if any), resolved against the
+    /// scene file's folder.
+    pub fn robot_files(&self) -> RobotFiles {
+        RobotFiles {
+            arm: self.urdf_path(),
+            gripper: self.scene.gripper.urdf.as_ref().map(|g| self.dir().join(g)),
+        }
+    }
+
+    fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or_else(|| Path::new("."))
     }
 }
 
@@ -247,13 +262,11 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     c.validate()?;
     s.table.validate()?;
     crate::grasp::sampling::check_on_table(c, &s.table)?;
-    let opening = 2.0 * r.finger_open;
-    if 2.0 * c.radius.max >= opening {
+    s.gripper.validate()?;
+    if r.arm_joints.len() < MIN_ARM_DOF {
         return Err(format!(
-            "cylinder.radius.max: a cylinder of radius {} (diameter {:.3} m) does not fit the open gripper ({:.3} m = 2 x robot.finger_open)",
-            c.radius.max,
-            2.0 * c.radius.max,
-            opening
+            "robot.arm_joints: a grasp pose is 6-D (position and orientation); an arm needs at least {MIN_ARM_DOF} joints, got {}",
+            r.arm_joints.len()
         ));
     }
 
@@ -272,6 +285,22 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
             format!("physics.{m}")
         }
     })?;
+    Ok(())
+}
+
+/// Fewest arm joints that can reach a 6-D grasp pose.
+pub const MIN_ARM_DOF: usize = 6;
+
+/// The largest cylinder of the scene fits between the pads of the open gripper (the
+/// opening derived from the URDF, [`crate::robot::model::GripperModel::opening`]).
+pub fn check_opening(s: &Scene, opening: f64) -> std::result::Result<(), String> {
+    let d = 2.0 * s.cylinder.radius.max;
+    if d >= opening {
+        return Err(format!(
+            "cylinder.radius.max: a cylinder of radius {} (diameter {d:.3} m) does not fit the open gripper ({opening:.3} m between gripper.pad_links at gripper.open, from the URDF)",
+            s.cylinder.radius.max
+        ));
+    }
     Ok(())
 }
 

@@ -210,14 +210,16 @@ fn unknown_arm_joint() {
 }
 
 #[test]
-fn unknown_finger_joint() {
+fn unknown_drive_joint() {
     let d = tempfile::tempdir().unwrap();
-    let text = with_urdf(d.path(), &panda_text())
-        .replace("\"panda_finger_joint2\"]", "\"panda_finger_jointX\"]");
+    let text = with_urdf(d.path(), &panda_text()).replace(
+        "drive_joint = \"panda_finger_joint1\"",
+        "drive_joint = \"panda_finger_jointX\"",
+    );
     let o = run_scene_text(&d, &text);
     assert_bad_input(
         &o,
-        &["robot.urdf", "robot.finger_joints", "panda_finger_jointX"],
+        &["robot.urdf", "gripper.drive_joint", "panda_finger_jointX"],
     );
 }
 

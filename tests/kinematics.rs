@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng};
 
 fn default_robot() -> RobotModel {
     let s = scene::load(&scene("default.toml"), &[]).unwrap();
-    RobotModel::load(&s.urdf_path(), &s.scene.robot).unwrap()
+    RobotModel::load(&s.robot_files(), &s.scene.robot, &s.scene.gripper).unwrap()
 }
 
 fn random_q(r: &RobotModel, rng: &mut impl Rng, inset: f64) -> Vec<f64> {
@@ -27,13 +27,15 @@ fn random_q(r: &RobotModel, rng: &mut impl Rng, inset: f64) -> Vec<f64> {
 fn project_panda_matches_the_real_panda_fk() {
     let Some(shared) = shared() else { return };
     let ours = default_robot();
-    let mut cfg = scene::load(&scene("default.toml"), &[])
-        .unwrap()
-        .scene
-        .robot;
+    let loaded = scene::load(&scene("default.toml"), &[]).unwrap();
+    let mut cfg = loaded.scene.robot.clone();
     cfg.tcp_link = "panda_grasptarget".into();
     cfg.tcp_offset = [0.0; 3];
-    let theirs = RobotModel::load(&shared.join("robots/franka_panda/panda.urdf"), &cfg).unwrap();
+    let files = grasp_harness::robot::model::RobotFiles {
+        arm: shared.join("robots/franka_panda/panda.urdf"),
+        gripper: None,
+    };
+    let theirs = RobotModel::load(&files, &cfg, &loaded.scene.gripper).unwrap();
     // The real URDF's OBJ meshes became convex hulls: geometry loaded, none dropped.
     for name in [
         "panda_link0",

@@ -49,30 +49,32 @@ fn free_axis_cylinder_reaching_into_the_table() {
 }
 
 #[test]
-fn the_same_finger_link_twice() {
+fn the_same_pad_link_twice() {
     let o = run_with(
         "default.toml",
-        &[r#"robot.finger_links=["panda_leftfinger", "panda_leftfinger"]"#],
+        &[r#"gripper.pad_links=["panda_leftfinger", "panda_leftfinger"]"#],
     );
-    assert_bad_input(&o, &["robot.finger_links", "panda_leftfinger"]);
+    assert_bad_input(&o, &["gripper.pad_links", "panda_leftfinger"]);
 }
 
 #[test]
-fn the_same_finger_joint_twice() {
+fn the_same_arm_joint_twice() {
     let o = run_with(
         "default.toml",
-        &[r#"robot.finger_joints=["panda_finger_joint1", "panda_finger_joint1"]"#],
+        &[
+            r#"robot.arm_joints=["panda_joint1", "panda_joint1", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"]"#,
+        ],
     );
-    assert_bad_input(&o, &["robot.finger_joints", "named twice"]);
+    assert_bad_input(&o, &["robot.arm_joints", "named twice"]);
 }
 
 #[test]
-fn an_arm_joint_that_is_also_a_finger_joint() {
-    let o = run_with(
-        "default.toml",
-        &[r#"robot.finger_joints=["panda_joint7", "panda_finger_joint2"]"#],
+fn an_arm_joint_that_is_also_the_drive() {
+    let o = run_with("default.toml", &[r#"gripper.drive_joint="panda_joint7""#]);
+    assert_bad_input(
+        &o,
+        &["gripper.drive_joint", "panda_joint7", "robot.arm_joints"],
     );
-    assert_bad_input(&o, &["robot.finger_joints", "panda_joint7", "named twice"]);
 }
 
 #[test]

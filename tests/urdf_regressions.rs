@@ -29,7 +29,7 @@ fn load(j2: &str) -> Result<RobotModel, String> {
     let text = format!("<robot name=\"r\">{LINKS}{j2}</robot>");
     let path = Path::new("/nonexistent/x.urdf");
     let urdf = parse_urdf(&text, path).map_err(|e| e.to_string())?;
-    RobotModel::from_urdf(urdf, path, &cfg()).map_err(|e| e.to_string())
+    RobotModel::from_urdf(urdf, path, &cfg(), &common::chain_gripper()).map_err(|e| e.to_string())
 }
 
 const J2: &str = r#"<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2" rpy="1.57 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>"#;
@@ -82,7 +82,7 @@ fn an_arm_joint_without_effort_is_an_error() {
 }
 
 #[test]
-fn a_revolute_finger_joint_is_an_error() {
+fn a_revolute_drive_is_a_gripper_joint_too() {
     let text = format!(
         "<robot name=\"r\">{}{J2}</robot>",
         LINKS.replace(
@@ -92,11 +92,11 @@ fn a_revolute_finger_joint_is_an_error() {
     );
     let path = Path::new("/nonexistent/x.urdf");
     let urdf = parse_urdf(&text, path).unwrap();
-    let err = RobotModel::from_urdf(urdf, path, &cfg())
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("f1") && err.contains("prismatic"), "{err}");
+    // Linkage grippers (the 2F-85) are driven by a revolute joint: it loads, and its
+    // <mimic> follower f2 stays a gripper joint.
+    let m = RobotModel::from_urdf(urdf, path, &cfg(), &common::chain_gripper()).unwrap();
+    let names: Vec<&str> = m.gripper.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["f1", "f2"]);
 }
 
 #[test]
@@ -113,7 +113,7 @@ fn the_fuzz_seed_loads() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/urdf_load/chain.urdf");
     let text = std::fs::read_to_string(&path).unwrap();
     let urdf = parse_urdf(&text, &path).unwrap();
-    let model = RobotModel::from_urdf(urdf, &path, &cfg()).unwrap();
+    let model = RobotModel::from_urdf(urdf, &path, &cfg(), &common::chain_gripper()).unwrap();
     assert!(model.tcp_pose(&model.home).translation.vector.norm() > 0.1);
 }
 
@@ -138,7 +138,7 @@ fn undeclared_tool_namespaces_are_declared_and_ignored() {
     let path = Path::new("/nonexistent/x.urdf");
     let urdf = parse_urdf(&text, path).expect("parses");
     assert_eq!(urdf.joints.len(), 4);
-    let m = RobotModel::from_urdf(urdf, path, &cfg()).expect("loads");
+    let m = RobotModel::from_urdf(urdf, path, &cfg(), &common::chain_gripper()).expect("loads");
     assert_eq!(m.chain.len(), 3);
 }
 

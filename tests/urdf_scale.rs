@@ -3,6 +3,8 @@
 //! linear time. `LONG_CHAIN_LINKS=100000` runs the same load at another size (for timing
 //! with `/usr/bin/time -v`).
 
+mod common;
+
 use std::fmt::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -25,7 +27,7 @@ fn chain_urdf(n: usize) -> String {
     }
     for (f, y) in [("f1", "1"), ("f2", "-1")] {
         link(&mut t, &format!("{f}_link"));
-        writeln!(t, "<joint name=\"{f}\" type=\"prismatic\"><parent link=\"c{}\"/><child link=\"{f}_link\"/><axis xyz=\"0 {y} 0\"/><limit lower=\"0\" upper=\"0.04\" effort=\"10\" velocity=\"1\"/></joint>", n - 1).unwrap();
+        writeln!(t, "<joint name=\"{f}\" type=\"prismatic\"><parent link=\"c{}\"/><child link=\"{f}_link\"/><axis xyz=\"0 {y} 0\"/><limit lower=\"0\" upper=\"0.04\" effort=\"10\" velocity=\"1\"/>{}</joint>", n - 1, if f == "f2" { "<mimic joint=\"f1\"/>" } else { "" }).unwrap();
     }
     t.push_str("</robot>\n");
     t
@@ -35,12 +37,19 @@ fn cfg(n: usize) -> RobotConfig {
     RobotConfig {
         urdf: "chain.urdf".into(),
         arm_joints: vec!["j1".into(), "j2".into()],
-        finger_joints: vec!["f1".into(), "f2".into()],
-        finger_links: vec!["f1_link".into(), "f2_link".into()],
         tcp_link: format!("c{}", n - 1),
         tcp_offset: [0.0; 3],
+        tcp_rpy: [0.0; 3],
+        base_xyz: [0.0; 3],
+        base_rpy: [0.0; 3],
         home: vec![0.0, 0.0],
-        finger_open: 0.01,
+    }
+}
+
+fn gripper() -> grasp_harness::robot::gripper::GripperConfig {
+    grasp_harness::robot::gripper::GripperConfig {
+        pad_links: vec!["f1_link".into(), "f2_link".into()],
+        ..common::chain_gripper()
     }
 }
 
@@ -55,7 +64,7 @@ fn a_20000_link_chain_loads_without_pathological_cost() {
     let start = Instant::now();
     let urdf = parse_urdf(&text, path).expect("parses");
     let parsed = start.elapsed();
-    let m = RobotModel::from_urdf(urdf, path, &cfg(n)).expect("loads");
+    let m = RobotModel::from_urdf(urdf, path, &cfg(n), &gripper()).expect("loads");
     eprintln!(
         "{n} links: parse {:.2} s, model {:.2} s",
         parsed.as_secs_f64(),

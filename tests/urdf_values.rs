@@ -47,7 +47,7 @@ fn load(edits: &[(&str, &str)], meshes: &[(&str, &[u8])]) -> Result<RobotModel, 
     }
     let path = d.path().join("x.urdf");
     let urdf = parse_urdf(&text, &path).map_err(|e| e.to_string())?;
-    RobotModel::from_urdf(urdf, &path, &cfg()).map_err(|e| e.to_string())
+    RobotModel::from_urdf(urdf, &path, &cfg(), &common::chain_gripper()).map_err(|e| e.to_string())
 }
 
 /// The edit is an error whose one line names the URDF file and every needle.

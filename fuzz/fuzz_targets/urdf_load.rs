@@ -11,16 +11,29 @@ fuzz_target!(|data: &[u8]| {
     let cfg = grasp_harness::robot::model::RobotConfig {
         urdf: path.into(),
         arm_joints: vec!["j1".into(), "j2".into()],
-        finger_joints: vec!["f1".into(), "f2".into()],
-        finger_links: vec!["l3".into(), "l4".into()],
         tcp_link: "l2".into(),
         tcp_offset: [0.0, 0.0, 0.1],
+        tcp_rpy: [0.0; 3],
+        base_xyz: [0.0; 3],
+        base_rpy: [0.0; 3],
         home: vec![0.0, 0.0],
-        finger_open: 0.01,
     };
-    if let Ok(model) = grasp_harness::robot::model::RobotModel::from_urdf(urdf, path, &cfg) {
+    let gripper = grasp_harness::robot::gripper::GripperConfig {
+        urdf: None,
+        mount_link: None,
+        mount_xyz: [0.0; 3],
+        mount_rpy: [0.0; 3],
+        prefix: "gripper_".into(),
+        drive_joint: "f1".into(),
+        open: 0.01,
+        closed: 0.0,
+        pad_links: vec!["l3".into(), "l4".into()],
+    };
+    let model = grasp_harness::robot::model::RobotModel::from_urdf(urdf, path, &cfg, &gripper);
+    if let Ok(mut model) = model {
+        model.skip_touching_gripper_pairs(0.005);
         let _ = model.tcp_pose(&model.home);
-        let _ = model.link_poses(&model.home, model.finger_open);
+        let _ = model.link_poses(&model.home, model.gripper.open);
         let _ = model.tcp_jacobian(&model.home);
     }
 });

@@ -65,7 +65,7 @@ pub fn sweep(
     };
     let checker = Checker::new(robot, cfg.acceptance.margin, cfg.acceptance.self_collision);
     let obs = Obstacles::new(cfg.table, cyl);
-    let open = robot.finger_open;
+    let open = robot.gripper.open;
     for cand in cands {
         out.tried += 1;
         let pre_target = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());

@@ -15,8 +15,9 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
 use crate::error::Result;
+use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
 use crate::robot::urdf::{read_urdf, urdf_err, UrdfIndex};
-use crate::validate::{finite, positive};
+use crate::validate::finite;
 use serde::{Deserialize, Serialize};
 
 /// The robot description: which URDF, which joints move, where the TCP is.
@@ -27,19 +28,24 @@ pub struct RobotConfig {
     pub urdf: PathBuf,
     /// Arm joint names in chain order (the IK variables).
     pub arm_joints: Vec<String>,
-    /// The two finger joints; the second mirrors the first (the URDF `mimic`).
-    pub finger_joints: Vec<String>,
-    /// The links whose colliders are the fingers, in the same order as `finger_joints`.
-    pub finger_links: Vec<String>,
-    /// The link the TCP is attached to.
+    /// The link the TCP is attached to (with a separate gripper URDF, a gripper link is
+    /// named with `gripper.prefix`, e.g. `gripper_base_link`).
     pub tcp_link: String,
     /// TCP offset in `tcp_link`'s frame, metres (e.g. [0, 0, 0.105] for the Panda hand).
     #[serde(default)]
     pub tcp_offset: [f64; 3],
+    /// TCP rotation in `tcp_link`'s frame, URDF roll-pitch-yaw, radians: where the tool
+    /// frame is not z-forward, this turns it so that the TCP's z points at the object.
+    #[serde(default)]
+    pub tcp_rpy: [f64; 3],
+    /// The arm's base (its URDF root) in the world: translation, metres.
+    #[serde(default)]
+    pub base_xyz: [f64; 3],
+    /// ... and rotation, URDF roll-pitch-yaw, radians.
+    #[serde(default)]
+    pub base_rpy: [f64; 3],
     /// Home configuration of the arm joints, radians.
     pub home: Vec<f64>,
-    /// Open finger joint position, metres per finger.
-    pub finger_open: f64,
 }
 
 impl RobotConfig {
@@ -60,53 +66,36 @@ impl RobotConfig {
         for (i, q) in self.home.iter().enumerate() {
             finite(&format!("robot.home[{i}]"), *q)?;
         }
-        if self.finger_joints.len() != 2 {
-            return Err(format!(
-                "robot.finger_joints: expected 2 joint names, got {}",
-                self.finger_joints.len()
-            ));
+        let mut seen = std::collections::HashSet::new();
+        if let Some(n) = self.arm_joints.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(format!("robot.arm_joints: joint `{n}` is named twice"));
         }
-        if self.finger_links.len() != 2 {
-            return Err(format!(
-                "robot.finger_links: expected 2 link names, got {}",
-                self.finger_links.len()
-            ));
+        for (field, v) in [
+            ("tcp_offset", &self.tcp_offset),
+            ("tcp_rpy", &self.tcp_rpy),
+            ("base_xyz", &self.base_xyz),
+            ("base_rpy", &self.base_rpy),
+        ] {
+            for (i, x) in v.iter().enumerate() {
+                finite(&format!("robot.{field}[{i}]"), *x)?;
+            }
         }
-        unique_names(&self.arm_joints, &self.finger_joints, &self.finger_links)?;
-        for (i, v) in self.tcp_offset.iter().enumerate() {
-            finite(&format!("robot.tcp_offset[{i}]"), *v)?;
-        }
-        positive("robot.finger_open", self.finger_open)?;
         Ok(())
+    }
+
+    /// The base pose, or None when it is the identity (the URDF root at the world origin).
+    pub fn base_pose(&self) -> Option<Isometry3<f64>> {
+        (self.base_xyz != [0.0; 3] || self.base_rpy != [0.0; 3])
+            .then(|| xyz_rpy(&self.base_xyz, &self.base_rpy))
     }
 }
 
-/// No joint named twice (among the arm and finger joints) and two distinct finger links:
-/// a repeated name would make the fingers one body and every grasp `no_candidate`.
-fn unique_names(
-    arm: &[String],
-    fingers: &[String],
-    links: &[String],
-) -> std::result::Result<(), String> {
-    let mut seen = std::collections::HashSet::new();
-    for (field, name) in arm
-        .iter()
-        .map(|n| ("robot.arm_joints", n))
-        .chain(fingers.iter().map(|n| ("robot.finger_joints", n)))
-    {
-        if !seen.insert(name.as_str()) {
-            return Err(format!(
-                "{field}: joint `{name}` is named twice in robot.arm_joints / robot.finger_joints"
-            ));
-        }
-    }
-    if links[0] == links[1] {
-        return Err(format!(
-            "robot.finger_links: both fingers name link `{}`; name the two finger links",
-            links[0]
-        ));
-    }
-    Ok(())
+/// The isometry of a URDF-style translation and roll-pitch-yaw.
+pub fn xyz_rpy(xyz: &[f64; 3], rpy: &[f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
 }
 
 /// How a joint moves.
@@ -121,14 +110,14 @@ pub enum JointKind {
 }
 
 /// Which variable drives a link's parent joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Drive {
     /// Not driven (fixed, or held at its zero position).
     None,
     /// Arm joint `i` of `robot.arm_joints`.
     Arm(usize),
-    /// One of the two coupled finger joints (both take the same finger value).
-    Finger(usize),
+    /// The gripper's drive joint or one of its `<mimic>` followers.
+    Gripper(Mimic),
 }
 
 /// One link with the joint that attaches it to its parent.
@@ -169,15 +158,62 @@ pub struct JointLimits {
     pub velocity: f64,
 }
 
+/// One joint of the gripper mechanism: the drive or a follower.
+#[derive(Debug, Clone)]
+pub struct GripperJoint {
+    /// Joint name (in the combined robot).
+    pub name: String,
+    /// The model link it moves (its child).
+    pub link: usize,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// How it follows the drive ([`Mimic::DRIVE`] for the drive itself).
+    pub mimic: Mimic,
+    /// Its URDF limits.
+    pub limits: JointLimits,
+}
+
+/// The gripper: its drive and followers, pads, and the widths derived from their geometry.
+#[derive(Debug, Clone)]
+pub struct GripperModel {
+    /// The drive first, then its followers in URDF joint order.
+    pub joints: Vec<GripperJoint>,
+    /// The two pad links (model link indices).
+    pub pads: [usize; 2],
+    /// Drive value when open.
+    pub open: f64,
+    /// Drive value when closed on nothing.
+    pub closed: f64,
+    /// Pad-to-pad distance with the drive at `open` (the arm at home), metres: derived from
+    /// forward kinematics and the pads' collision shapes, never declared.
+    pub opening: f64,
+    /// Pad-to-pad distance with the drive at `closed`.
+    pub closed_width: f64,
+    /// Link pairs that would be self-collision pairs but touch (closer than the clearance
+    /// margin) somewhere in the gripper's range with no arm joint between them: a linkage
+    /// drawn as a tree overlaps itself, and these pairs are skipped, as an SRDF's
+    /// `disable_collisions` does. Filled by [`RobotModel::skip_touching_gripper_pairs`].
+    pub skipped_pairs: Vec<(usize, usize)>,
+}
+
+impl GripperModel {
+    /// The drive joint.
+    pub fn drive(&self) -> &GripperJoint {
+        &self.joints[0]
+    }
+}
+
 /// The robot as the harness uses it.
 #[derive(Debug, Clone)]
 pub struct RobotModel {
-    /// The URDF with mesh filenames resolved to absolute paths.
+    /// The URDF (arm and gripper combined) with mesh filenames resolved to absolute paths.
     pub urdf: urdf_rs::Robot,
-    /// The URDF file.
+    /// The URDF file (the arm's).
     pub urdf_path: PathBuf,
     /// All links, parents before children.
     pub links: Vec<LinkModel>,
+    /// The base's pose in the world (None: the identity).
+    pub base: Option<Isometry3<f64>>,
     /// Link indices from the root to the TCP link (inclusive).
     pub chain: Vec<usize>,
     /// TCP link index.
@@ -186,24 +222,17 @@ pub struct RobotModel {
     pub tcp_offset: Isometry3<f64>,
     /// Limits of the arm joints, in `robot.arm_joints` order.
     pub arm_limits: Vec<JointLimits>,
-    /// Limits of the two finger joints.
-    pub finger_limits: [JointLimits; 2],
-    /// Finger link indices (the links whose colliders are the fingers).
-    pub finger_links: [usize; 2],
     /// Index of the link each arm joint moves (its child), in `arm_joint_names` order.
     pub arm_joint_links: Vec<usize>,
-    /// Index of the link each finger joint moves (its child).
-    pub finger_joint_links: [usize; 2],
-    /// Link index pairs checked for self-collision (both have shapes, not parent and child).
+    /// The gripper.
+    pub gripper: GripperModel,
+    /// Link index pairs checked for self-collision (both have shapes, not parent and child,
+    /// not skipped as a gripper pair that touches in its range).
     pub self_pairs: Vec<(usize, usize)>,
     /// Home configuration.
     pub home: Vec<f64>,
-    /// Open finger position.
-    pub finger_open: f64,
     /// Arm joint names.
     pub arm_joint_names: Vec<String>,
-    /// Finger joint names.
-    pub finger_joint_names: [String; 2],
 }
 
 fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -212,27 +241,49 @@ fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), rot)
 }
 
+/// Where the robot's files are: the arm URDF, and a separate gripper URDF if there is one.
+#[derive(Debug, Clone)]
+pub struct RobotFiles {
+    /// The arm's URDF (with the gripper when there is no separate one).
+    pub arm: PathBuf,
+    /// The separate gripper URDF.
+    pub gripper: Option<PathBuf>,
+}
+
 impl RobotModel {
-    /// Loads the URDF named by the scene's robot section and checks every name it uses.
-    pub fn load(path: &Path, cfg: &RobotConfig) -> Result<Self> {
-        let urdf = read_urdf(path)?;
-        Self::from_urdf(urdf, path, cfg)
+    /// Loads the URDF(s), joins a separate gripper to the arm, and checks every name used.
+    pub fn load(files: &RobotFiles, cfg: &RobotConfig, gripper: &GripperConfig) -> Result<Self> {
+        let mut urdf = read_urdf(&files.arm)?;
+        if let Some(g) = &files.gripper {
+            urdf = attach(urdf, read_urdf(g)?, &files.arm, g, gripper)?;
+        }
+        Self::from_urdf(urdf, &files.arm, cfg, gripper)
     }
 
     /// Builds the model from a parsed URDF (mesh paths already resolved), in one pass that
     /// checks everything the harness and the physics arm rely on: the tree, the names the
-    /// scene uses, joint types, limits and efforts, and the fingers' collision geometry.
-    /// Errors name `path` and the joint or link (exit code 2).
-    pub fn from_urdf(urdf: urdf_rs::Robot, path: &Path, cfg: &RobotConfig) -> Result<Self> {
+    /// scene uses, joint types, limits and efforts, the mimic followers of the gripper's
+    /// drive and the pads' collision geometry. Errors name `path` and the joint or link
+    /// (exit code 2).
+    pub fn from_urdf(
+        urdf: urdf_rs::Robot,
+        path: &Path,
+        cfg: &RobotConfig,
+        gcfg: &GripperConfig,
+    ) -> Result<Self> {
         let index = UrdfIndex::new(&urdf, path)?;
-        check_scene_names(&urdf, &index, path, cfg)?;
+        let names = SceneNames::of(cfg, gcfg);
+        check_scene_names(&urdf, &index, path, &names)?;
+        let drive = index.joint(&names.drive).expect("checked names");
+        let mimics = mimic_relations(&urdf, &index, drive, path)?;
         let order = index.topological_order(&urdf, path)?;
         // URDF link index → model link index.
         let mut model_of = vec![0; order.len()];
         for (n, &o) in order.iter().enumerate() {
             model_of[o] = n;
         }
-        let links = build_links(&urdf, &index, &order, &model_of, path, cfg)?;
+        let drives = drives(&urdf, &index, cfg, &mimics);
+        let links = build_links(&urdf, &index, &order, &model_of, path, &drives)?;
         let link_named = |n: &str| model_of[index.link(n).expect("checked names")];
         let joint_link = |n: &str| {
             let j = index.joint(n).expect("checked names");
@@ -240,42 +291,44 @@ impl RobotModel {
         };
         let tcp_link = link_named(&cfg.tcp_link);
         let chain = tcp_chain(&links, tcp_link, path, cfg)?;
-        let (arm_limits, finger_limits) = read_limits(&urdf, &index, path, cfg)?;
-        check_home(&arm_limits, &finger_limits, path, cfg)?;
-        let finger_links = [
-            link_named(&cfg.finger_links[0]),
-            link_named(&cfg.finger_links[1]),
-        ];
-        check_finger_shapes(&links, &finger_links, path, cfg)?;
+        let arm_limits = cfg
+            .arm_joints
+            .iter()
+            .map(|n| joint_limits(&urdf.joints[index.joint(n).expect("checked")], path))
+            .collect::<Result<Vec<_>>>()?;
+        check_home(&arm_limits, path, cfg)?;
         let arm_joint_links: Vec<usize> = cfg.arm_joints.iter().map(|n| joint_link(n)).collect();
-        let finger_joint_links = [
-            joint_link(&cfg.finger_joints[0]),
-            joint_link(&cfg.finger_joints[1]),
-        ];
-        check_motors(&urdf, &links, &arm_limits, &finger_joint_links, path, cfg)?;
+        check_arm_motors(&arm_limits, path, cfg)?;
+        let pads = [link_named(&names.pads[0]), link_named(&names.pads[1])];
+        let gripper = gripper_joints(&urdf, &links, &mimics, &model_of, &index, path)?;
+        check_gripper(&links, &gripper, &pads, path, gcfg)?;
         let self_pairs = self_collision_pairs(&links);
-        Ok(RobotModel {
+        let mut model = RobotModel {
             urdf,
             urdf_path: path.to_path_buf(),
             links,
+            base: cfg.base_pose(),
             chain,
             tcp_link,
-            tcp_offset: Isometry3::translation(
-                cfg.tcp_offset[0],
-                cfg.tcp_offset[1],
-                cfg.tcp_offset[2],
-            ),
+            tcp_offset: xyz_rpy(&cfg.tcp_offset, &cfg.tcp_rpy),
             arm_limits,
-            finger_limits,
-            finger_links,
             arm_joint_links,
-            finger_joint_links,
+            gripper: GripperModel {
+                joints: gripper,
+                pads,
+                open: gcfg.open,
+                closed: gcfg.closed,
+                opening: 0.0,
+                closed_width: 0.0,
+                skipped_pairs: Vec::new(),
+            },
             self_pairs,
             home: cfg.home.clone(),
-            finger_open: cfg.finger_open,
             arm_joint_names: cfg.arm_joints.clone(),
-            finger_joint_names: [cfg.finger_joints[0].clone(), cfg.finger_joints[1].clone()],
-        })
+        };
+        model.gripper.opening = model.pad_distance(&model.home, gcfg.open);
+        model.gripper.closed_width = model.pad_distance(&model.home, gcfg.closed);
+        Ok(model)
     }
 
     /// Number of arm joints (IK variables).
@@ -283,11 +336,11 @@ impl RobotModel {
         self.arm_limits.len()
     }
 
-    fn joint_transform(link: &LinkModel, q: &[f64], finger: f64) -> Isometry3<f64> {
+    fn joint_transform(link: &LinkModel, q: &[f64], g: f64) -> Isometry3<f64> {
         let value = match link.drive {
             Drive::None => return link.origin,
             Drive::Arm(i) => q[i],
-            Drive::Finger(_) => finger,
+            Drive::Gripper(m) => m.value(g),
         };
         match link.kind {
             JointKind::Fixed => link.origin,
@@ -298,23 +351,48 @@ impl RobotModel {
         }
     }
 
-    /// World poses of every link at arm configuration `q` and finger position `finger`.
-    pub fn link_poses(&self, q: &[f64], finger: f64) -> Vec<Isometry3<f64>> {
+    /// World poses of every link at arm configuration `q` and gripper drive value `g`
+    /// (every `<mimic>` follower at its multiplier · g + offset).
+    pub fn link_poses(&self, q: &[f64], g: f64) -> Vec<Isometry3<f64>> {
         let mut out: Vec<Isometry3<f64>> = Vec::with_capacity(self.links.len());
         for link in &self.links {
-            let local = Self::joint_transform(link, q, finger);
-            let pose = match link.parent {
-                Some(p) => out[p] * local,
-                None => local,
+            let local = Self::joint_transform(link, q, g);
+            let pose = match (link.parent, &self.base) {
+                (Some(p), _) => out[p] * local,
+                (None, Some(base)) => base * local,
+                (None, None) => local,
             };
             out.push(pose);
         }
         out
     }
 
+    /// The least distance between the two pads' collision shapes at arm configuration `q`
+    /// and drive value `g` (0 when they touch or overlap).
+    pub fn pad_distance(&self, q: &[f64], g: f64) -> f64 {
+        let poses = self.link_poses(q, g);
+        let placed = |l: usize| {
+            let p = crate::geometry::to_pose(&poses[l]);
+            self.links[l]
+                .shapes
+                .iter()
+                .map(move |(local, s)| (p * *local, s))
+        };
+        let [a, b] = self.gripper.pads;
+        let mut best = f64::INFINITY;
+        for (pa, sa) in placed(a) {
+            for (pb, sb) in placed(b) {
+                let d = parry3d::query::distance(&pa, sa.as_ref(), &pb, sb.as_ref())
+                    .map_or(0.0, |d| d.distance as f64);
+                best = best.min(d);
+            }
+        }
+        best
+    }
+
     /// Forward kinematics of the TCP at arm configuration `q`.
     pub fn tcp_pose(&self, q: &[f64]) -> Isometry3<f64> {
-        let mut pose = Isometry3::identity();
+        let mut pose = self.base.unwrap_or_else(Isometry3::identity);
         for &l in &self.chain {
             pose *= Self::joint_transform(&self.links[l], q, 0.0);
         }
@@ -331,7 +409,7 @@ impl RobotModel {
     ) {
         let n = self.dof();
         let mut axes = Vec::with_capacity(n);
-        let mut pose = Isometry3::identity();
+        let mut pose = self.base.unwrap_or_else(Isometry3::identity);
         for &l in &self.chain {
             let link = &self.links[l];
             let before = pose * link.origin;
@@ -368,6 +446,80 @@ impl RobotModel {
             .zip(&self.arm_limits)
             .all(|(v, l)| *v >= l.lower - 1e-9 && *v <= l.upper + 1e-9)
     }
+
+    /// Removes from [`Self::self_pairs`] the pairs with no arm joint between them that come
+    /// closer than `margin` at any of 11 drive values from open to closed (the arm at
+    /// home), and lists them in the gripper's `skipped_pairs`.
+    pub fn skip_touching_gripper_pairs(&mut self, margin: f64) {
+        let samples: Vec<Vec<Isometry3<f64>>> = (0..=10)
+            .map(|k| {
+                let g =
+                    self.gripper.open + (self.gripper.closed - self.gripper.open) * k as f64 / 10.0;
+                self.link_poses(&self.home, g)
+            })
+            .collect();
+        let arm_between = |a: usize, b: usize| self.arm_joint_between(a, b);
+        let touches = |a: usize, b: usize| {
+            samples.iter().any(|poses| {
+                shapes_closer(&self.links[a], &poses[a], &self.links[b], &poses[b], margin)
+            })
+        };
+        let (skip, keep): (Vec<_>, Vec<_>) = self
+            .self_pairs
+            .iter()
+            .partition(|&&(a, b)| !arm_between(a, b) && touches(a, b));
+        self.self_pairs = keep;
+        self.gripper.skipped_pairs = skip;
+    }
+
+    /// Whether link `l` is `ancestor` or hangs below it.
+    pub fn is_below(&self, l: usize, ancestor: usize) -> bool {
+        let mut at = Some(l);
+        while let Some(i) = at {
+            if i == ancestor {
+                return true;
+            }
+            at = self.links[i].parent;
+        }
+        false
+    }
+
+    /// Whether the tree path between links `a` and `b` passes an arm joint.
+    fn arm_joint_between(&self, a: usize, b: usize) -> bool {
+        let up = |mut l: usize| {
+            let mut path = vec![l];
+            while let Some(p) = self.links[l].parent {
+                path.push(p);
+                l = p;
+            }
+            path
+        };
+        let (pa, pb) = (up(a), up(b));
+        let common = pa.iter().find(|l| pb.contains(l)).copied();
+        let below = |path: &[usize]| {
+            path.iter()
+                .take_while(|l| Some(**l) != common)
+                .any(|&l| matches!(self.links[l].drive, Drive::Arm(_)))
+        };
+        below(&pa) || below(&pb)
+    }
+}
+
+/// Whether any shape of link `a` at `pa` is closer than `margin` to one of link `b` at `pb`.
+fn shapes_closer(
+    a: &LinkModel,
+    pa: &Isometry3<f64>,
+    b: &LinkModel,
+    pb: &Isometry3<f64>,
+    margin: f64,
+) -> bool {
+    let (pa, pb) = (crate::geometry::to_pose(pa), crate::geometry::to_pose(pb));
+    a.shapes.iter().any(|(la, sa)| {
+        b.shapes.iter().any(|(lb, sb)| {
+            parry3d::query::distance(&(pa * *la), sa.as_ref(), &(pb * *lb), sb.as_ref())
+                .map_or(true, |d| (d.distance as f64) < margin)
+        })
+    })
 }
 
 /// Collision shapes per URDF link (URDF order): every collision element must yield at
@@ -400,33 +552,74 @@ fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, Shar
     Ok(out)
 }
 
-/// Every joint and link the scene's robot section names exists in the URDF.
+/// The URDF names the scene uses, as they are in the combined robot.
+struct SceneNames<'a> {
+    arm: &'a [String],
+    tcp: &'a str,
+    drive: String,
+    pads: [String; 2],
+    mount: Option<&'a str>,
+}
+
+impl<'a> SceneNames<'a> {
+    fn of(cfg: &'a RobotConfig, g: &'a GripperConfig) -> Self {
+        SceneNames {
+            arm: &cfg.arm_joints,
+            tcp: &cfg.tcp_link,
+            drive: g.combined_name(&g.drive_joint),
+            pads: [
+                g.combined_name(&g.pad_links[0]),
+                g.combined_name(&g.pad_links[1]),
+            ],
+            mount: g.mount_link.as_deref(),
+        }
+    }
+}
+
+/// Every joint and link the scene names exists in the URDF.
 fn check_scene_names(
     urdf: &urdf_rs::Robot,
     index: &UrdfIndex,
     path: &Path,
-    cfg: &RobotConfig,
+    names: &SceneNames,
 ) -> Result<()> {
-    for (field, names) in [
-        ("robot.arm_joints", &cfg.arm_joints),
-        ("robot.finger_joints", &cfg.finger_joints),
-    ] {
-        if let Some(n) = names.iter().find(|n| index.joint(n).is_none()) {
-            let all: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
-            return Err(urdf_err(
-                path,
-                format!(
-                    "{field}: no joint `{n}` in the URDF (it has: {})",
-                    all.join(", ")
-                ),
-            ));
-        }
+    let all_joints = || {
+        let all: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
+        all.join(", ")
+    };
+    if let Some(n) = names.arm.iter().find(|n| index.joint(n).is_none()) {
+        return Err(urdf_err(
+            path,
+            format!(
+                "robot.arm_joints: no joint `{n}` in the URDF (it has: {})",
+                all_joints()
+            ),
+        ));
     }
-    for (field, names) in [
-        ("robot.finger_links", &cfg.finger_links[..]),
-        ("robot.tcp_link", std::slice::from_ref(&cfg.tcp_link)),
-    ] {
-        if let Some(n) = names.iter().find(|n| index.link(n).is_none()) {
+    if index.joint(&names.drive).is_none() {
+        return Err(urdf_err(
+            path,
+            format!(
+                "gripper.drive_joint: no joint `{}` in the URDF (it has: {})",
+                names.drive,
+                all_joints()
+            ),
+        ));
+    }
+    if let Some(n) = names.arm.iter().find(|n| **n == names.drive) {
+        return Err(urdf_err(
+            path,
+            format!("gripper.drive_joint: joint `{n}` is also in robot.arm_joints"),
+        ));
+    }
+    let links = names
+        .pads
+        .iter()
+        .map(|n| ("gripper.pad_links", n.as_str()))
+        .chain(std::iter::once(("robot.tcp_link", names.tcp)))
+        .chain(names.mount.map(|m| ("gripper.mount_link", m)));
+    for (field, n) in links {
+        if index.link(n).is_none() {
             return Err(urdf_err(
                 path,
                 format!("{field}: no link `{n}` in the URDF"),
@@ -444,10 +637,9 @@ fn build_links(
     order: &[usize],
     model_of: &[usize],
     path: &Path,
-    cfg: &RobotConfig,
+    drives: &[Drive],
 ) -> Result<Vec<LinkModel>> {
     let mut shapes = link_shapes(urdf, path)?;
-    let drives = drives(urdf, index, cfg);
     let mut links = Vec::with_capacity(order.len());
     for &o in order {
         let mut link = LinkModel {
@@ -476,22 +668,22 @@ fn build_links(
     Ok(links)
 }
 
-/// What drives each URDF joint (by index): an arm joint, a finger joint, or nothing. The
-/// first mention wins, arm joints before finger joints; names were checked to exist.
-fn drives(urdf: &urdf_rs::Robot, index: &UrdfIndex, cfg: &RobotConfig) -> Vec<Drive> {
-    let mut out = vec![Drive::None; urdf.joints.len()];
-    let arm = cfg
-        .arm_joints
+/// What drives each URDF joint (by index): an arm joint, the gripper (its drive or a mimic
+/// follower of it), or nothing. Arm joints come first; names were checked to exist.
+fn drives(
+    urdf: &urdf_rs::Robot,
+    index: &UrdfIndex,
+    cfg: &RobotConfig,
+    mimics: &[Option<Mimic>],
+) -> Vec<Drive> {
+    let mut out: Vec<Drive> = mimics
         .iter()
-        .enumerate()
-        .map(|(i, n)| (n, Drive::Arm(i)));
-    let finger = cfg.finger_joints.iter().enumerate();
-    for (name, drive) in arm.chain(finger.map(|(i, n)| (n, Drive::Finger(i)))) {
-        let d = &mut out[index.joint(name).expect("checked names")];
-        if *d == Drive::None {
-            *d = drive;
-        }
+        .map(|m| m.map_or(Drive::None, Drive::Gripper))
+        .collect();
+    for (i, name) in cfg.arm_joints.iter().enumerate() {
+        out[index.joint(name).expect("checked names")] = Drive::Arm(i);
     }
+    debug_assert_eq!(out.len(), urdf.joints.len());
     out
 }
 
@@ -522,7 +714,7 @@ fn joint_axis(j: &urdf_rs::Joint, kind: JointKind, path: &Path) -> Result<Unit<V
     Unit::try_new(a, 1e-9).ok_or_else(|| urdf_err(path, format!("joint `{}`: zero axis", j.name)))
 }
 
-/// Link indices from the root to `tcp_link`; every arm joint must lie on it, and no finger
+/// Link indices from the root to `tcp_link`; every arm joint must lie on it, and no gripper
 /// joint may.
 fn tcp_chain(
     links: &[LinkModel],
@@ -552,36 +744,19 @@ fn tcp_chain(
             ));
         }
     }
-    if chain
+    if let Some(&l) = chain
         .iter()
-        .any(|&l| matches!(links[l].drive, Drive::Finger(_)))
+        .find(|&&l| matches!(links[l].drive, Drive::Gripper(_)))
     {
         return Err(urdf_err(
             path,
-            "robot.finger_joints: a finger joint lies between the base and the TCP",
+            format!(
+                "robot.tcp_link: gripper joint `{}` lies between the base and the TCP; put the TCP on the gripper's base",
+                links[l].joint_name.as_deref().unwrap_or_default()
+            ),
         ));
     }
     Ok(chain)
-}
-
-/// Limits of the arm joints (in `cfg.arm_joints` order) and of the two finger joints.
-fn read_limits(
-    urdf: &urdf_rs::Robot,
-    index: &UrdfIndex,
-    path: &Path,
-    cfg: &RobotConfig,
-) -> Result<(Vec<JointLimits>, [JointLimits; 2])> {
-    let limits = |n: &str| joint_limits(&urdf.joints[index.joint(n).expect("checked names")], path);
-    let arm = cfg
-        .arm_joints
-        .iter()
-        .map(|n| limits(n))
-        .collect::<Result<Vec<_>>>()?;
-    let finger = [
-        limits(&cfg.finger_joints[0])?,
-        limits(&cfg.finger_joints[1])?,
-    ];
-    Ok((arm, finger))
 }
 
 /// Position limits (±2π for a continuous joint), effort and velocity of joint `j`.
@@ -605,13 +780,8 @@ fn joint_limits(j: &urdf_rs::Joint, path: &Path) -> Result<JointLimits> {
     })
 }
 
-/// The home configuration and the open finger position lie inside the joint limits.
-fn check_home(
-    arm_limits: &[JointLimits],
-    finger_limits: &[JointLimits; 2],
-    path: &Path,
-    cfg: &RobotConfig,
-) -> Result<()> {
+/// The home configuration lies inside the arm's joint limits.
+fn check_home(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Result<()> {
     for (i, (q, l)) in cfg.home.iter().zip(arm_limits).enumerate() {
         if *q < l.lower || *q > l.upper {
             return Err(urdf_err(
@@ -623,57 +793,11 @@ fn check_home(
             ));
         }
     }
-    for (i, l) in finger_limits.iter().enumerate() {
-        if cfg.finger_open < l.lower || cfg.finger_open > l.upper {
-            return Err(urdf_err(
-                path,
-                format!(
-                    "robot.finger_open = {} is outside joint `{}` limits [{}, {}]",
-                    cfg.finger_open, cfg.finger_joints[i], l.lower, l.upper
-                ),
-            ));
-        }
-    }
     Ok(())
 }
 
-/// Both finger links have collision geometry.
-fn check_finger_shapes(
-    links: &[LinkModel],
-    finger_links: &[usize; 2],
-    path: &Path,
-    cfg: &RobotConfig,
-) -> Result<()> {
-    for (i, &f) in finger_links.iter().enumerate() {
-        if links[f].shapes.is_empty() {
-            return Err(urdf_err(
-                path,
-                format!(
-                    "robot.finger_links: link `{}` has no collision geometry",
-                    cfg.finger_links[i]
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// What the physics arm's motors need: at least one arm joint, each with a finite effort
-/// limit > 0 (the motor's max force), and prismatic finger joints.
-fn check_motors(
-    urdf: &urdf_rs::Robot,
-    links: &[LinkModel],
-    arm_limits: &[JointLimits],
-    finger_joint_links: &[usize; 2],
-    path: &Path,
-    cfg: &RobotConfig,
-) -> Result<()> {
-    if cfg.arm_joints.is_empty() {
-        return Err(urdf_err(
-            path,
-            "robot.arm_joints: must name at least one joint",
-        ));
-    }
+/// Every arm joint has a finite effort limit > 0 (the physics motor's max force).
+fn check_arm_motors(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Result<()> {
     for (name, l) in cfg.arm_joints.iter().zip(arm_limits) {
         if !(l.effort.is_finite() && l.effort > 0.0) {
             return Err(urdf_err(
@@ -685,12 +809,79 @@ fn check_motors(
             ));
         }
     }
-    for (name, &l) in cfg.finger_joints.iter().zip(finger_joint_links) {
-        if links[l].kind != JointKind::Prismatic {
-            let t = &urdf.joints[links[l].urdf_joint.expect("a finger joint")].joint_type;
+    Ok(())
+}
+
+/// The gripper's joints: the drive first, then every follower in URDF joint order.
+fn gripper_joints(
+    urdf: &urdf_rs::Robot,
+    links: &[LinkModel],
+    mimics: &[Option<Mimic>],
+    model_of: &[usize],
+    index: &UrdfIndex,
+    path: &Path,
+) -> Result<Vec<GripperJoint>> {
+    let mut out = Vec::new();
+    let drive = mimics.iter().position(|m| *m == Some(Mimic::DRIVE));
+    let order = drive
+        .into_iter()
+        .chain((0..urdf.joints.len()).filter(|&j| Some(j) != drive && mimics[j].is_some()));
+    for ji in order {
+        let j = &urdf.joints[ji];
+        let link = model_of[index.link(&j.child.link).expect("checked links")];
+        out.push(GripperJoint {
+            name: j.name.clone(),
+            link,
+            kind: links[link].kind,
+            mimic: mimics[ji].expect("a gripper joint"),
+            limits: joint_limits(j, path)?,
+        });
+    }
+    Ok(out)
+}
+
+/// The drive's open and closed values lie in its limits; both pads have collision geometry
+/// and move with the drive.
+fn check_gripper(
+    links: &[LinkModel],
+    joints: &[GripperJoint],
+    pads: &[usize; 2],
+    path: &Path,
+    g: &GripperConfig,
+) -> Result<()> {
+    let drive = &joints[0];
+    for (field, v) in [("gripper.open", g.open), ("gripper.closed", g.closed)] {
+        if v < drive.limits.lower || v > drive.limits.upper {
             return Err(urdf_err(
                 path,
-                format!("robot.finger_joints: joint `{name}` is {t:?}; fingers must be prismatic"),
+                format!(
+                    "{field} = {v} is outside drive joint `{}` limits [{}, {}]",
+                    drive.name, drive.limits.lower, drive.limits.upper
+                ),
+            ));
+        }
+    }
+    for (k, &p) in pads.iter().enumerate() {
+        let name = &links[p].name;
+        if links[p].shapes.is_empty() {
+            return Err(urdf_err(
+                path,
+                format!("gripper.pad_links: link `{name}` has no collision geometry"),
+            ));
+        }
+        let mut l = Some(p);
+        let mut moves = false;
+        while let Some(i) = l {
+            moves |= matches!(links[i].drive, Drive::Gripper(_));
+            l = links[i].parent;
+        }
+        if !moves {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "gripper.pad_links[{k}]: link `{name}` does not move with drive joint `{}` (no drive or <mimic> joint above it)",
+                    drive.name
+                ),
             ));
         }
     }

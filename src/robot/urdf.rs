@@ -109,7 +109,9 @@ pub fn declare_prefixes(text: &str) -> std::borrow::Cow<'_, str> {
             .map_or(0, |k| k + 1);
         let prefix = &text[start..i];
         let before = start.checked_sub(1).map(|k| bytes[k]);
-        let after_ok = bytes.get(i + 1).is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_');
+        let after_ok = bytes
+            .get(i + 1)
+            .is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_');
         let named = matches!(before, Some(b'<' | b'/' | b' ' | b'\t' | b'\n' | b'\r'));
         if !named || !after_ok || prefix.is_empty() || prefix == "xmlns" || prefix == "xml" {
             continue;

@@ -21,7 +21,11 @@ pub struct InputFile {
 
 /// The digests of `scene`, `urdf` and the existing mesh files of `robot` (mesh filenames
 /// already resolved), each once, in that order (meshes sorted).
-pub fn input_files(scene: &Path, urdf: &Path, robot: &urdf_rs::Robot) -> Result<Vec<InputFile>> {
+pub fn input_files(
+    scene: &Path,
+    urdfs: &crate::robot::model::RobotFiles,
+    robot: &urdf_rs::Robot,
+) -> Result<Vec<InputFile>> {
     let meshes: BTreeSet<PathBuf> = robot
         .links
         .iter()
@@ -36,8 +40,9 @@ pub fn input_files(scene: &Path, urdf: &Path, robot: &urdf_rs::Robot) -> Result<
         .filter(|p| p.is_file())
         .collect();
     let mut out: Vec<InputFile> = Vec::new();
-    for p in [scene.to_path_buf(), urdf.to_path_buf()]
+    for p in [scene.to_path_buf(), urdfs.arm.clone()]
         .into_iter()
+        .chain(urdfs.gripper.clone())
         .chain(meshes)
     {
         let f = digest(&absolute(&p))?;

@@ -236,7 +236,7 @@ pub fn settings_of(cfg: &RunConfig, ctx: &TrialContext) -> Result<RunSettings> {
         scene_file: cfg.scene.path.display().to_string(),
         scene: cfg.scene.scene.name.clone(),
         scene_text: cfg.scene.text.clone(),
-        inputs: input_files(&cfg.scene.path, &urdf_path, &ctx.robot.urdf)?,
+        inputs: input_files(&cfg.scene.path, &cfg.scene.robot_files(), &ctx.robot.urdf)?,
         urdf_text,
         scene_abs: absolute(&cfg.scene.path).display().to_string(),
         overrides: cfg.scene.overrides.clone(),

@@ -132,7 +132,14 @@ impl TrialContext {
     /// dynamic mode, prepares the arm for Rapier.
     pub fn new(loaded: &LoadedScene, mode: Mode, seed: u64) -> Result<Self> {
         let scene = &loaded.scene;
-        let robot = RobotModel::load(&loaded.urdf_path(), &scene.robot)?;
+        let mut robot = RobotModel::load(&loaded.robot_files(), &scene.robot, &scene.gripper)?;
+        robot.skip_touching_gripper_pairs(scene.acceptance.margin);
+        crate::scene::check_opening(scene, robot.gripper.opening).map_err(|m| {
+            crate::error::HarnessError::Scene {
+                file: loaded.path.clone(),
+                message: m,
+            }
+        })?;
         let physics = match mode {
             Mode::Kinematic => Physics::Kinematic,
             Mode::Dynamic => Physics::Dynamic(Box::new(DynamicsContext::new(&robot, scene)?)),

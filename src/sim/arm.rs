@@ -11,6 +11,7 @@ use rapier3d::prelude::{
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 
 use crate::error::Result;
+use crate::robot::gripper::Mimic;
 use crate::robot::model::{JointKind, RobotModel};
 use crate::robot::urdf::urdf_err;
 
@@ -26,16 +27,74 @@ pub struct PreparedArm {
     pub(crate) arm_prismatic: Vec<bool>,
     /// URDF `limit.effort` of each arm joint (N·m or N).
     pub(crate) arm_efforts: Vec<f64>,
-    /// Index in `robot.joints` of the two finger joints.
-    pub(crate) finger_joint_ids: [usize; 2],
-    /// Index in `robot.links` of the two finger links.
-    pub(crate) finger_link_ids: [usize; 2],
+    /// The gripper's joints (drive first, then its `<mimic>` followers): index in
+    /// `robot.joints`, how each follows the drive, and whether it is prismatic.
+    pub(crate) gripper_joints: Vec<PreparedGripperJoint>,
+    /// Index in `robot.links` of the two pad links.
+    pub(crate) pad_link_ids: [usize; 2],
     /// Index in `robot.links` of the body carrying the TCP.
     pub(crate) tcp_link_id: usize,
     /// TCP in that body's frame (includes fixed joints of squeezed links and `tcp_offset`).
     pub(crate) tcp_local: Isometry3<f64>,
     /// Number of arm joints.
     pub(crate) n_arm: usize,
+    /// How the pad-to-pad width is read after the hold.
+    pub(crate) gap: GapRule,
+}
+
+/// How the pad-to-pad width of the gripper is read in the physics world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GapRule {
+    /// Two prismatic joints, one under each pad, moving them apart along one line (the
+    /// Panda): the width is exactly `zero_width` + the sum of the two joint coordinates.
+    Linear {
+        /// Pad-to-pad width with both joints at 0 (from the model's shapes).
+        zero_width: f64,
+    },
+    /// Any other mechanism: parry's distance between the pads' colliders.
+    Measured,
+}
+
+/// The gap rule of `model`'s gripper: [`GapRule::Linear`] when exactly two joints move the
+/// gripper, both prismatic, plain copies of one value (multiplier 1, offset 0), each with
+/// one pad below it, with opposite axes in one parent frame.
+fn gap_rule(model: &RobotModel) -> GapRule {
+    let g = &model.gripper;
+    let linear = g.joints.len() == 2
+        && g.joints
+            .iter()
+            .all(|j| j.kind == JointKind::Prismatic && j.mimic == Mimic::DRIVE)
+        && {
+            let (a, b) = (
+                &model.links[g.joints[0].link],
+                &model.links[g.joints[1].link],
+            );
+            a.parent == b.parent
+                && a.origin.rotation.angle_to(&b.origin.rotation) == 0.0
+                && (a.axis.into_inner() + b.axis.into_inner()).norm() == 0.0
+        }
+        && g.pads
+            .iter()
+            .zip(&g.joints)
+            .all(|(&p, j)| model.is_below(p, j.link));
+    if linear {
+        GapRule::Linear {
+            zero_width: model.pad_distance(&model.home, 0.0),
+        }
+    } else {
+        GapRule::Measured
+    }
+}
+
+/// One gripper joint of the prepared arm.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PreparedGripperJoint {
+    /// Index in `robot.joints`.
+    pub(crate) id: usize,
+    /// How it follows the drive.
+    pub(crate) mimic: Mimic,
+    /// Prismatic (else revolute).
+    pub(crate) prismatic: bool,
 }
 
 const _: () = {
@@ -256,17 +315,17 @@ impl RapierIndex<'_> {
             .position(|l| l.urdf_link_index == ui)
     }
 
-    /// Rapier link index of each finger link; each must be a body with a collider.
-    fn finger_links(&self) -> Result<[usize; 2]> {
+    /// Rapier link index of each pad link; each must be a body with a collider.
+    fn pad_links(&self) -> Result<[usize; 2]> {
         let mut ids = [0; 2];
-        for (k, &f) in self.model.finger_links.iter().enumerate() {
+        for (k, &f) in self.model.gripper.pads.iter().enumerate() {
             let name = &self.model.links[f].name;
             let err = |m: String| urdf_err(&self.model.urdf_path, m);
             let id = self
                 .link(f)
-                .ok_or_else(|| err(format!("finger link '{name}' has no body (empty link?)")))?;
+                .ok_or_else(|| err(format!("pad link '{name}' has no body (empty link?)")))?;
             if self.robot.links[id].colliders.is_empty() {
-                return Err(err(format!("finger link '{name}' has no collider")));
+                return Err(err(format!("pad link '{name}' has no collider")));
             }
             ids[k] = id;
         }
@@ -317,13 +376,16 @@ fn check_colliders(robot: &UrdfRobot, merged: &urdf_rs::Robot, path: &Path) -> R
 
 impl PreparedArm {
     /// Prepares the arm of a checked [`RobotModel`] for Rapier: folds fixed links into their
-    /// parents (the finger links stay), loads the multibody, and maps the model's joints and
+    /// parents (the pad links stay), loads the multibody, and maps the model's joints and
     /// links to Rapier indices. The model has checked every name, type and effort; the
     /// errors left are the loader's (a link whose collision geometry produced no collider).
     pub fn new(model: &RobotModel) -> Result<Self> {
-        let keep = model.finger_links.map(|f| model.links[f].name.as_str());
+        let keep = model.gripper.pads.map(|f| model.links[f].name.as_str());
         let merged = merge_fixed_links(&model.urdf, &keep);
-        let robot = load_multibody(&merged.robot);
+        let mut robot = load_multibody(&merged.robot);
+        if let Some(base) = &model.base {
+            robot.append_transform(&crate::geometry::to_pose(base));
+        }
         check_colliders(&robot, &merged.robot, &model.urdf_path)?;
         let index = RapierIndex {
             robot: &robot,
@@ -335,11 +397,19 @@ impl PreparedArm {
             .iter()
             .map(|&l| index.joint(l))
             .collect::<Result<Vec<_>>>()?;
-        let finger_joint_ids = [
-            index.joint(model.finger_joint_links[0])?,
-            index.joint(model.finger_joint_links[1])?,
-        ];
-        let finger_link_ids = index.finger_links()?;
+        let gripper_joints = model
+            .gripper
+            .joints
+            .iter()
+            .map(|g| {
+                Ok(PreparedGripperJoint {
+                    id: index.joint(g.link)?,
+                    mimic: g.mimic,
+                    prismatic: g.kind == JointKind::Prismatic,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let pad_link_ids = index.pad_links()?;
         let (tcp_link_id, tcp_local) = index.tcp()?;
         let arm_prismatic = model
             .arm_joint_links
@@ -352,10 +422,11 @@ impl PreparedArm {
             arm_joint_ids,
             arm_prismatic,
             arm_efforts: model.arm_limits.iter().map(|l| l.effort).collect(),
-            finger_joint_ids,
-            finger_link_ids,
+            gripper_joints,
+            pad_link_ids,
             tcp_link_id,
             tcp_local,
+            gap: gap_rule(model),
         })
     }
 

@@ -46,3 +46,17 @@ pub fn fingers_in_contact(
         .filter(|f| finger_distance(world, f, cylinder, prediction).is_some())
         .count() as u8
 }
+
+/// The least distance (m, 0 when touching or overlapping) between the colliders of the two
+/// pads at their current poses: the gripper's pad-to-pad width.
+pub fn pad_gap(world: &PhysicsWorld, pads: &[Vec<ColliderHandle>; 2]) -> f64 {
+    let mut best = f64::INFINITY;
+    for a in pads[0].iter().filter_map(|&h| world.colliders.get(h)) {
+        for b in pads[1].iter().filter_map(|&h| world.colliders.get(h)) {
+            let d = parry3d::query::distance(a.position(), a.shape(), b.position(), b.shape())
+                .map_or(0.0, |k| k.distance as f64);
+            best = best.min(d);
+        }
+    }
+    best
+}

@@ -1,7 +1,7 @@
 //! Turns the motion plan and phase durations into joint motor targets (position plus
 //! velocity feed-forward) and writes them into the arm's multibody joint motors.
 
-use rapier3d::prelude::{JointAxis, PhysicsWorld};
+use rapier3d::prelude::PhysicsWorld;
 
 use crate::sim::motion::{min_jerk, MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
@@ -116,21 +116,23 @@ impl<'a> Controller<'a> {
         }
     }
 
-    /// Finger reference (position, velocity) at phase time `t`: open until the close
-    /// phase, then closing at `finger_speed` towards 0 and staying there.
+    /// Gripper drive reference (position, velocity) at phase time `t`: open until the
+    /// close phase, then moving at `finger_speed` towards the closed value and staying there.
     pub fn fingers(&self, phase: Phase, t: f64) -> (f64, f64) {
-        let open = self.plan.finger_open;
+        let (open, closed) = (self.plan.gripper_open, self.plan.gripper_closed);
+        // -1 when closing lowers the drive value (the Panda), +1 when it raises it.
+        let dir = if closed < open { -1.0 } else { 1.0 };
         match phase {
             Phase::Pregrasp | Phase::Approach => (open, 0.0),
             Phase::Close => {
-                let x = open - self.finger_speed * t;
-                if x > 0.0 {
-                    (x, -self.finger_speed)
+                let x = open + dir * self.finger_speed * t;
+                if (closed - x) * dir > 0.0 {
+                    (x, dir * self.finger_speed)
                 } else {
-                    (0.0, 0.0)
+                    (closed, 0.0)
                 }
             }
-            Phase::Lift | Phase::Hold => (0.0, 0.0),
+            Phase::Lift | Phase::Hold => (closed, 0.0),
         }
     }
 }
@@ -148,11 +150,12 @@ pub fn apply(world: &mut PhysicsWorld, arm: &ArmHandles, r: &JointRef, finger: (
             m.target_vel = r.qd[k] as f32;
         }
     }
-    for &l in &arm.finger_links {
+    for (k, &l) in arm.gripper_links.iter().enumerate() {
         if let Some(link) = mb.link_mut(l) {
-            let m = &mut link.joint.data.motors[JointAxis::LinX as usize];
-            m.target_pos = finger.0 as f32;
-            m.target_vel = finger.1 as f32;
+            let g = &arm.gripper[k];
+            let m = &mut link.joint.data.motors[g.axis as usize];
+            m.target_pos = g.mimic.value(finger.0) as f32;
+            m.target_vel = (g.mimic.multiplier * finger.1) as f32;
         }
     }
 }

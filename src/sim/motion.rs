@@ -64,8 +64,10 @@ impl MotionConfig {
 pub struct MotionPlan {
     /// Home configuration (one value per arm joint).
     pub home: Vec<f64>,
-    /// Open finger position (m, each finger), 0.04 for the Panda.
-    pub finger_open: f64,
+    /// Gripper drive value when open (0.04 m per finger for the Panda).
+    pub gripper_open: f64,
+    /// Gripper drive value when closed on nothing.
+    pub gripper_closed: f64,
     /// IK solution at the pre-grasp pose.
     pub pregrasp: Vec<f64>,
     /// Joint waypoints equally spaced in time over the approach; first = pre-grasp, last = grasp.
@@ -196,7 +198,8 @@ pub fn plan(
     )?;
     Ok(MotionPlan {
         home: robot.home.clone(),
-        finger_open: robot.finger_open,
+        gripper_open: robot.gripper.open,
+        gripper_closed: robot.gripper.closed,
         pregrasp: pre.q.clone(),
         approach,
         lift,

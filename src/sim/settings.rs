@@ -28,6 +28,32 @@ pub enum FrictionCombine {
     GeometricMean,
 }
 
+/// How the `<mimic>` followers of the gripper's drive move in the physics.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FollowerDrive {
+    /// A multibody DoF coupling to the drive and a motor of their own aimed at the mimic
+    /// value (the default; what the Panda's second finger always had).
+    #[default]
+    CouplingAndMotors,
+    /// Only the coupling: the drive's motor moves the whole linkage.
+    Coupling,
+    /// Only their own motors, aimed at the mimic value: no constraint ties them.
+    Motors,
+}
+
+impl FollowerDrive {
+    /// Whether followers are coupled to the drive.
+    pub fn couples(self) -> bool {
+        self != FollowerDrive::Motors
+    }
+
+    /// Whether followers have their own motors.
+    pub fn motors(self) -> bool {
+        self != FollowerDrive::Coupling
+    }
+}
+
 /// Everything tunable in the physics of a trial (the scene's `[physics]` section).
 ///
 /// The table geometry and the cylinder/table friction are not part of it: the world is
@@ -90,6 +116,12 @@ pub struct PhysicsSettings {
     /// Finger closing speed of the target (m/s). 0.1: the Panda gripper's speed class; fast
     /// enough to close 4 cm in 0.4 s, slow enough not to bat the cylinder.
     pub finger_speed: f64,
+    /// How the gripper's `<mimic>` followers follow the drive (optional; default
+    /// `coupling_and_motors`). The finger_* motor settings are the drive's, in its units
+    /// (N and m/s for a prismatic drive, N·m and rad/s for a revolute one); a follower's
+    /// motor force is finger_max_force × |multiplier|.
+    #[serde(default)]
+    pub gripper_followers: FollowerDrive,
     /// Runaway bound on any checked body's linear speed (m/s). 20: nothing in a grasp moves faster.
     pub max_body_speed: f64,
     /// Runaway bound on any checked body's angular speed (rad/s). 200.
@@ -123,6 +155,7 @@ impl Default for PhysicsSettings {
             finger_kd: 200.0,
             finger_max_force: 20.0,
             finger_speed: 0.1,
+            gripper_followers: FollowerDrive::CouplingAndMotors,
             max_body_speed: 20.0,
             max_body_angular_speed: 200.0,
             world_radius: 5.0,

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::grasp::sampling::Cylinder;
 use crate::outcome::Outcome;
-use crate::sim::arm::PreparedArm;
+use crate::sim::arm::{GapRule, PreparedArm};
 use crate::sim::contact;
 use crate::sim::controller::{self, Controller, JointRef, Phase};
 use crate::sim::motion::{MotionConfig, MotionPlan};
@@ -106,7 +106,8 @@ pub struct StepSample {
     pub phase: &'static str,
     /// Arm joint positions.
     pub q: Vec<f64>,
-    /// Finger joint positions (m).
+    /// Positions of the first two gripper joints (the drive and its first follower; for
+    /// the Panda the two finger joints, m).
     pub fingers: [f64; 2],
     /// TCP pose.
     pub tcp: Isometry3<f64>,
@@ -133,8 +134,11 @@ fn read_state(tw: &TrialWorld, arm: &PreparedArm, out: &mut Readout) {
                     .map_or(f64::NAN, |x| x.joint.coords()[tw.arm.arm_axes[k]] as f64),
             );
         }
-        for (k, &l) in tw.arm.finger_links.iter().enumerate() {
-            out.fingers[k] = mb.link(l).map_or(f64::NAN, |x| x.joint.coords()[0] as f64);
+        let gripper = tw.arm.gripper.iter().zip(&tw.arm.gripper_links);
+        for (k, (g, &l)) in gripper.take(2).enumerate() {
+            out.fingers[k] = mb
+                .link(l)
+                .map_or(f64::NAN, |x| x.joint.coords()[g.coord] as f64);
         }
     }
     out.tcp = pose_to_iso(tw.world.bodies[tw.arm.tcp_body].position()) * arm.tcp_local;
@@ -220,8 +224,8 @@ fn check_inputs(
             "plan: approach/lift need at least one waypoint of {n} finite values"
         ));
     }
-    if !(plan.finger_open.is_finite() && plan.finger_open >= 0.0) {
-        return Err("plan: finger_open must be finite and >= 0".into());
+    if !(plan.gripper_open.is_finite() && plan.gripper_closed.is_finite()) {
+        return Err("plan: the gripper's open and closed values must be finite".into());
     }
     let d = [dur.pregrasp, dur.approach, dur.close, dur.lift, dur.hold];
     if !d.iter().all(|x| x.is_finite() && *x >= 0.0) || dur.pregrasp <= 0.0 {
@@ -332,7 +336,7 @@ impl<'a> TrialRun<'a> {
         thr: &'a Thresholds,
         stop: Stop<'a>,
     ) -> Self {
-        let tw = world::build(arm, cyl, spec, &plan.home, plan.finger_open);
+        let tw = world::build(arm, cyl, spec, &plan.home, plan.gripper_open);
         let phys = spec.physics;
         let c0 = world::body_point(&tw.world, tw.cylinder);
         TrialRun {
@@ -517,7 +521,12 @@ impl<'a> TrialRun<'a> {
         let dz = self.st.cylinder.translation.z - self.c0.z;
         self.cols.contacts_after_hold = Some(n);
         self.cols.lift_dz = Some(dz);
-        self.cols.finger_gap_after_hold = Some(self.st.fingers[0] + self.st.fingers[1]);
+        self.cols.finger_gap_after_hold = Some(match self.arm.gap {
+            GapRule::Linear { zero_width } => {
+                zero_width + (self.st.fingers[0] + self.st.fingers[1])
+            }
+            GapRule::Measured => contact::pad_gap(&self.tw.world, &self.tw.arm.finger_colliders),
+        });
         if n == 2 && dz >= self.thr.lift_min {
             Outcome::Success
         } else {

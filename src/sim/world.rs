@@ -15,6 +15,7 @@ use rapier3d_urdf::{UrdfMultibodyOptions, UrdfRobotHandles};
 
 use crate::geometry::cylinder_rotation;
 use crate::grasp::sampling::{Cylinder, TableConfig};
+use crate::robot::gripper::Mimic;
 use crate::sim::arm::PreparedArm;
 use crate::sim::settings::{FrictionCombine, FrictionModelSetting, PhysicsSettings};
 
@@ -33,14 +34,27 @@ pub struct ArmHandles {
     pub arm_axes: Vec<usize>,
     /// Motor axis of each arm joint.
     pub arm_motor_axes: Vec<JointAxis>,
-    /// Multibody link ids of the two finger joints.
-    pub finger_links: [usize; 2],
+    /// Multibody link ids of the gripper joints (drive first, then its followers).
+    pub gripper_links: Vec<usize>,
+    /// How each gripper joint is driven, in the same order.
+    pub gripper: Vec<GripperAxis>,
     /// The rigid body whose pose times the prepared TCP offset is the TCP.
     pub tcp_body: RigidBodyHandle,
-    /// Colliders of each finger link.
+    /// Colliders of each pad link.
     pub finger_colliders: [Vec<ColliderHandle>; 2],
     /// Every arm rigid body, in link order (for runaway checks).
     pub bodies: Vec<RigidBodyHandle>,
+}
+
+/// How one gripper joint moves in the multibody.
+#[derive(Clone, Copy, Debug)]
+pub struct GripperAxis {
+    /// Its motor axis (LinX for prismatic, AngX for revolute).
+    pub axis: JointAxis,
+    /// Index of its coordinate in the link's joint coordinates (0 prismatic, 3 revolute).
+    pub coord: usize,
+    /// How it follows the drive.
+    pub mimic: Mimic,
 }
 
 /// One trial's world and the handles the controller and checks need.
@@ -129,13 +143,14 @@ impl WorldSpec<'_> {
 }
 
 /// Builds the world: table, cylinder, arm (fixed order, so results are bit-deterministic),
-/// puts the arm at `home` with fingers at `finger_open`, and aims every motor at that pose.
+/// puts the arm at `home` with the gripper drive at `open` (its followers at their mimic
+/// values), and aims every motor at that pose.
 pub fn build(
     arm: &PreparedArm,
     cyl: &Cylinder,
     spec: &WorldSpec,
     home: &[f64],
-    finger_open: f64,
+    open: f64,
 ) -> TrialWorld {
     let phys = spec.physics;
     let mut world = PhysicsWorld {
@@ -153,9 +168,11 @@ pub fn build(
             .multibody_joints
             .get_mut(arm_handles.multibody)
             .expect("arm multibody");
-        place_home(mb, &mut world.bodies, &arm_handles, home, finger_open);
-        couple_fingers(mb, &arm_handles);
-        set_motors(mb, arm, phys, &arm_handles, home, finger_open);
+        place_home(mb, &mut world.bodies, &arm_handles, home, open);
+        if phys.gripper_followers.couples() {
+            couple_followers(mb, &arm_handles);
+        }
+        set_motors(mb, arm, phys, &arm_handles, home, open);
     }
     // Rigid bodies were moved by hand: zero their velocities too.
     for &b in &arm_handles.bodies {
@@ -265,7 +282,7 @@ fn insert_arm(
     let mut robot = arm.robot.clone();
     for (i, link) in robot.links.iter_mut().enumerate() {
         link.body.set_gravity_scale(0.0, false);
-        let mu = if arm.finger_link_ids.contains(&i) {
+        let mu = if arm.pad_link_ids.contains(&i) {
             phys.finger_friction
         } else {
             phys.arm_friction
@@ -306,7 +323,7 @@ fn arm_handles(
             .expect("joint in multibody")
     };
     let finger_colliders = |k: usize| {
-        handles.links[arm.finger_link_ids[k]]
+        handles.links[arm.pad_link_ids[k]]
             .colliders
             .iter()
             .map(|c| c.handle)
@@ -325,24 +342,34 @@ fn arm_handles(
             .iter()
             .map(|&p| if p { JointAxis::LinX } else { JointAxis::AngX })
             .collect(),
-        finger_links: [
-            link_of(arm.finger_joint_ids[0]),
-            link_of(arm.finger_joint_ids[1]),
-        ],
+        gripper_links: arm.gripper_joints.iter().map(|g| link_of(g.id)).collect(),
+        gripper: arm
+            .gripper_joints
+            .iter()
+            .map(|g| GripperAxis {
+                axis: if g.prismatic {
+                    JointAxis::LinX
+                } else {
+                    JointAxis::AngX
+                },
+                coord: if g.prismatic { 0 } else { 3 },
+                mimic: g.mimic,
+            })
+            .collect(),
         tcp_body: handles.links[arm.tcp_link_id].body,
         finger_colliders: [finger_colliders(0), finger_colliders(1)],
         bodies: handles.links.iter().map(|l| l.body).collect(),
     }
 }
 
-/// Joints were inserted at q = 0: writes home and the open fingers, runs forward
+/// Joints were inserted at q = 0: writes home and the open gripper, runs forward
 /// kinematics, moves the bodies there and zeroes the joint velocities.
 fn place_home(
     mb: &mut Multibody,
     bodies: &mut RigidBodySet,
     h: &ArmHandles,
     home: &[f64],
-    finger_open: f64,
+    open: f64,
 ) {
     mb.forward_kinematics(bodies, false); // settle the root type and dof count
     let mut disp = vec![0.0f32; mb.ndofs()];
@@ -350,9 +377,9 @@ fn place_home(
         let a = mb.link(l).expect("arm link").assembly_id();
         disp[a] = home[k] as f32;
     }
-    for &l in &h.finger_links {
-        let a = mb.link(l).expect("finger link").assembly_id();
-        disp[a] = finger_open as f32;
+    for (g, &l) in h.gripper.iter().zip(&h.gripper_links) {
+        let a = mb.link(l).expect("gripper link").assembly_id();
+        disp[a] = g.mimic.value(open) as f32;
     }
     mb.apply_displacements(&disp);
     mb.forward_kinematics(bodies, false);
@@ -360,21 +387,24 @@ fn place_home(
     mb.generalized_velocity_mut().fill(0.0);
 }
 
-/// The second finger mirrors the first (URDF mimic, ignored by the loader).
-fn couple_fingers(mb: &mut Multibody, h: &ArmHandles) {
-    let l1 = mb.link(h.finger_links[0]).expect("finger");
-    let l2 = mb.link(h.finger_links[1]).expect("finger");
-    let coupling = MultibodyDofCoupling {
-        link1: l1.link_id(),
-        dof1: 0,
-        axis1: 0,
-        link2: l2.link_id(),
-        dof2: 0,
-        axis2: 0,
-        coeff: 1.0,
-        offset: 0.0,
-    };
-    mb.add_dof_coupling(coupling);
+/// Every follower holds its URDF mimic relation to the drive (ignored by the loader) as a
+/// multibody DoF coupling: q_follower = multiplier · q_drive + offset.
+fn couple_followers(mb: &mut Multibody, h: &ArmHandles) {
+    let drive = mb.link(h.gripper_links[0]).expect("drive").link_id();
+    let d = h.gripper[0];
+    for (g, &l) in h.gripper.iter().zip(&h.gripper_links).skip(1) {
+        let coupling = MultibodyDofCoupling {
+            link1: drive,
+            dof1: 0,
+            axis1: d.coord,
+            link2: mb.link(l).expect("follower").link_id(),
+            dof2: 0,
+            axis2: g.coord,
+            coeff: g.mimic.multiplier as f32,
+            offset: g.mimic.offset as f32,
+        };
+        mb.add_dof_coupling(coupling);
+    }
 }
 
 /// Acceleration-based motors on every arm and finger joint, aimed at home / open.
@@ -384,7 +414,7 @@ fn set_motors(
     phys: &PhysicsSettings,
     h: &ArmHandles,
     home: &[f64],
-    finger_open: f64,
+    open: f64,
 ) {
     for (k, &l) in h.arm_links.iter().enumerate() {
         let data = &mut mb.link_mut(l).expect("arm link").joint.data;
@@ -399,17 +429,23 @@ fn set_motors(
         );
         data.set_motor_max_force(ax, (arm.arm_efforts[k] * phys.arm_effort_scale) as f32);
     }
-    for &l in &h.finger_links {
-        let data = &mut mb.link_mut(l).expect("finger link").joint.data;
-        data.set_motor_model(JointAxis::LinX, MotorModel::AccelerationBased);
+    // The drive always has a motor; followers have one unless only couplings drive them.
+    let followers = phys.gripper_followers.motors();
+    for (k, (g, &l)) in h.gripper.iter().zip(&h.gripper_links).enumerate() {
+        if k > 0 && !followers {
+            continue;
+        }
+        let data = &mut mb.link_mut(l).expect("gripper link").joint.data;
+        data.set_motor_model(g.axis, MotorModel::AccelerationBased);
         data.set_motor(
-            JointAxis::LinX,
-            finger_open as f32,
+            g.axis,
+            g.mimic.value(open) as f32,
             0.0,
             phys.finger_kp as f32,
             phys.finger_kd as f32,
         );
-        data.set_motor_max_force(JointAxis::LinX, phys.finger_max_force as f32);
+        let force = phys.finger_max_force * g.mimic.multiplier.abs();
+        data.set_motor_max_force(g.axis, force as f32);
     }
 }
 

@@ -80,17 +80,32 @@ pub fn default_scene_text() -> String {
 }
 
 /// The robot section for the small test chains (and the fuzz seed, fuzz/seeds/urdf_load):
-/// arm joints j1, j2, fingers f1, f2 on links l3, l4, TCP on l2.
+/// arm joints j1, j2, TCP on l2 (the gripper: [`chain_gripper`]).
 pub fn chain_config() -> grasp_harness::robot::model::RobotConfig {
     grasp_harness::robot::model::RobotConfig {
         urdf: "x.urdf".into(),
         arm_joints: vec!["j1".into(), "j2".into()],
-        finger_joints: vec!["f1".into(), "f2".into()],
-        finger_links: vec!["l3".into(), "l4".into()],
         tcp_link: "l2".into(),
         tcp_offset: [0.0, 0.0, 0.1],
+        tcp_rpy: [0.0; 3],
+        base_xyz: [0.0; 3],
+        base_rpy: [0.0; 3],
         home: vec![0.0, 0.0],
-        finger_open: 0.01,
+    }
+}
+
+/// The gripper of the small test chains: drive f1 (f2 mimics it), pads l3 and l4.
+pub fn chain_gripper() -> grasp_harness::robot::gripper::GripperConfig {
+    grasp_harness::robot::gripper::GripperConfig {
+        urdf: None,
+        mount_link: None,
+        mount_xyz: [0.0; 3],
+        mount_rpy: [0.0; 3],
+        prefix: "gripper_".into(),
+        drive_joint: "f1".into(),
+        open: 0.01,
+        closed: 0.0,
+        pad_links: vec!["l3".into(), "l4".into()],
     }
 }
 

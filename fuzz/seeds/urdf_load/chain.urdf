@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- Fuzz seed: the smallest robot the urdf_load target's RobotConfig accepts (joints j1, j2,
-     fingers f1, f2 on links l3, l4, TCP on l2), so mutations reach the model, not the names. -->
+     gripper drive f1, f2 mimics it, pads l3, l4, TCP on l2), so mutations reach the model, not the names. -->
 <robot name="fuzz_chain">
   <link name="base"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
     <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
@@ -19,5 +19,6 @@
   <joint name="f1" type="prismatic"><parent link="l2"/><child link="l3"/><origin xyz="0 0.02 0.05"/>
     <axis xyz="0 1 0"/><limit lower="0" upper="0.02" effort="20" velocity="0.1"/></joint>
   <joint name="f2" type="prismatic"><parent link="l2"/><child link="l4"/><origin xyz="0 -0.02 0.05"/>
-    <axis xyz="0 -1 0"/><limit lower="0" upper="0.02" effort="20" velocity="0.1"/></joint>
+    <axis xyz="0 -1 0"/><limit lower="0" upper="0.02" effort="20" velocity="0.1"/>
+    <mimic joint="f1"/></joint>
 </robot>
