@@ -247,3 +247,39 @@ fn a_pad_that_does_not_move_with_the_drive_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn a_moved_base_moves_kinematics_and_physics_together() {
+    // The Panda 3 cm forward and turned 10 degrees: IK plans in the moved frame and the
+    // physics arm stands there too, so trials reach their poses (no `unreached`).
+    let d = tempfile::tempdir().unwrap();
+    let o = run(
+        "default.toml",
+        d.path(),
+        &[
+            "--trials",
+            "6",
+            "--set",
+            "robot.base_xyz=[0.03, 0.0, 0.0]",
+            "--set",
+            "robot.base_rpy=[0.0, 0.0, 0.1745]",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let rows = rows(d.path());
+    assert!(
+        rows.iter().all(|r| r.0 != "unreached" && r.0 != "unstable"),
+        "{rows:?}"
+    );
+    assert!(rows.iter().any(|r| r.0 == "success"), "{rows:?}");
+    let s = grasp_harness::scene::load(&scene("default.toml"), &[]).unwrap();
+    let mut moved = s.scene.robot.clone();
+    moved.base_xyz = [0.03, 0.0, 0.0];
+    let at = |cfg| {
+        RobotModel::load(&s.robot_files(), cfg, &s.scene.gripper)
+            .unwrap()
+            .tcp_pose(&s.scene.robot.home)
+    };
+    let shift = at(&moved).translation.vector - at(&s.scene.robot).translation.vector;
+    assert!((shift - nalgebra::Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12);
+}

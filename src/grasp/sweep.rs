@@ -59,9 +59,8 @@ pub fn sweep(
         rejections: [0; 5],
         log: Vec::new(),
     };
-    let cands = match seed::candidates(cyl.center, cyl.axis.into_inner(), cfg.sweep) {
-        Ok(c) => c,
-        Err(_) => return Ok(out),
+    let Ok(cands) = candidates_from_base(robot, cyl, cfg.sweep) else {
+        return Ok(out);
     };
     let checker = Checker::new(robot, cfg.acceptance.margin, cfg.acceptance.self_collision);
     let obs = Obstacles::new(cfg.table, cyl);
@@ -98,4 +97,22 @@ pub fn sweep(
         }
     }
     Ok(out)
+}
+
+/// The seed's candidates with "the robot base" at the robot's base position (eq. 2's
+/// closest point is measured from it): computed about the base, then moved back.
+fn candidates_from_base(
+    robot: &RobotModel,
+    cyl: &Cylinder,
+    sweep: &seed::SweepParams,
+) -> Result<Vec<seed::GraspCandidate>, seed::GraspMathError> {
+    let Some(base) = &robot.base else {
+        return seed::candidates(cyl.center, cyl.axis.into_inner(), sweep);
+    };
+    let shift = base.translation.vector;
+    let mut cands = seed::candidates(cyl.center - shift, cyl.axis.into_inner(), sweep)?;
+    for c in &mut cands {
+        c.position += shift;
+    }
+    Ok(cands)
 }

@@ -371,7 +371,8 @@ fn place_home(
     home: &[f64],
     open: f64,
 ) {
-    mb.forward_kinematics(bodies, false); // settle the root type and dof count
+    // Settle the root type and dof count, taking the root pose from its body (the base).
+    mb.forward_kinematics(bodies, true);
     let mut disp = vec![0.0f32; mb.ndofs()];
     for (k, &l) in h.arm_links.iter().enumerate() {
         let a = mb.link(l).expect("arm link").assembly_id();
