@@ -1,5 +1,6 @@
-//! Exact one-sided tail probabilities for the regression gate: the binomial lower tail and
-//! the hypergeometric lower tail behind the one-sided Fisher exact test.
+//! Exact tail probabilities: the binomial lower tail and the hypergeometric lower tail
+//! behind the regression gate's one-sided Fisher exact test, and the exact McNemar test of
+//! paired outcomes that a sweep reports.
 //!
 //! Hand-written, not `statrs`: statrs is not a dependency, and its hypergeometric CDF sums
 //! pmf terms built from ln Γ (`ln_binomial`) from 0 up, which costs O(k) per call and loses
@@ -227,6 +228,20 @@ pub fn binomial_lower_tail(k: u64, n: u64, p: f64) -> f64 {
     tail_sum(ld, x, |j| j * q / ((nf - j + 1.0) * p), lower)
 }
 
+/// Exact two-sided McNemar test of paired binary outcomes: with b pairs that went
+/// success → failure and c that went failure → success, under H0 (no change) the b of the
+/// n = b + c discordant pairs follow X ~ Bin(n, ½), and
+///   p = min(1, 2 · P[X ≤ min(b, c)]),
+/// the doubled smaller tail (as `scipy.stats.binomtest(b, b + c, 0.5).pvalue`, which is the
+/// same for the symmetric Bin(n, ½)). No discordant pairs (n = 0) give p = 1.
+pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
+    let n = b + c;
+    if n == 0 {
+        return 1.0;
+    }
+    (2.0 * binomial_lower_tail(b.min(c), n, 0.5)).min(1.0)
+}
+
 /// A lower tail P[X ≤ x] = d(x) · (1 + Σ_{j ≤ x} Π ratio) from the log-density `ld` at x
 /// and the ratio d(j − 1) / d(j) of neighbouring terms, summed downwards until the terms
 /// stop mattering; `lower = false` returns the complement.
@@ -299,6 +314,16 @@ mod tests {
         (1, 1, 0.5, 1.0),
         (7, 20, 0.6, 0.021028927477771155),
     ];
+
+    /// Hand values: no discordant pairs; 1 vs 9 (2·(1 + 10)/1024); a tie.
+    #[test]
+    fn mcnemar_hand_values() {
+        assert_eq!(mcnemar_exact(0, 0), 1.0);
+        close(mcnemar_exact(1, 9), 0.021484375, "mcnemar(1, 9)");
+        close(mcnemar_exact(9, 1), 0.021484375, "mcnemar(9, 1)");
+        assert_eq!(mcnemar_exact(5, 5), 1.0);
+        close(mcnemar_exact(0, 10), 2.0 / 1024.0, "mcnemar(0, 10)");
+    }
 
     #[test]
     fn fisher_matches_scipy() {
