@@ -470,6 +470,7 @@ pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
         force: a.force,
         progress: !a.quiet,
         by_check: false,
+        progress_label: None,
     };
     Ok((cfg, ctx))
 }

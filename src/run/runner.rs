@@ -209,6 +209,8 @@ pub struct RunConfig {
     /// ([`crate::run::files::CHECK_MARK`]), which a later `check` may overwrite; any other
     /// fresh start removes the mark.
     pub by_check: bool,
+    /// Shown before the progress bar and in progress lines (a sweep's `value 3/15`).
+    pub progress_label: Option<String>,
 }
 
 /// The set once SIGINT/SIGTERM arrives.
@@ -274,7 +276,8 @@ pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Re
         .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", cfg.threads)))?;
     let stop = interrupt_flag();
     let total = range.end - range.start;
-    let progress = Progress::new(cfg.progress, total, start - range.start);
+    let progress = Progress::new(cfg.progress, total, start - range.start)
+        .labelled(cfg.progress_label.as_deref());
     let started = Instant::now();
     let chunks = Chunks {
         ctx,
@@ -592,6 +595,8 @@ struct Progress {
     started: Instant,
     success: AtomicU64,
     counted: AtomicU64,
+    /// `"value 3/15: "` or empty.
+    label: String,
 }
 
 impl Progress {
@@ -601,7 +606,7 @@ impl Progress {
             let b = indicatif::ProgressBar::new(total);
             b.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{bar:30.cyan/blue} {pos}/{len} trials  {per_sec}  ETA {eta}  {msg}",
+                    "{prefix}{bar:30.cyan/blue} {pos}/{len} trials  {per_sec}  ETA {eta}  {msg}",
                 )
                 .expect("valid template"),
             );
@@ -617,7 +622,19 @@ impl Progress {
             started: Instant::now(),
             success: AtomicU64::new(0),
             counted: AtomicU64::new(0),
+            label: String::new(),
         }
+    }
+
+    /// Shows `label` before the bar and in the lines.
+    fn labelled(mut self, label: Option<&str>) -> Self {
+        if let Some(l) = label {
+            self.label = format!("{l}: ");
+            if let Some(b) = &self.bar {
+                b.set_prefix(self.label.clone());
+            }
+        }
+        self
     }
 
     fn inc(&self) {
@@ -639,7 +656,8 @@ impl Progress {
                     format!(", success so far {:.1}%", 100.0 * s as f64 / c as f64)
                 };
                 crate::console::warn_line(&format!(
-                    "progress: {d}/{} trials ({:.0}%), {rate:.1} trials/s{sr}",
+                    "progress: {}{d}/{} trials ({:.0}%), {rate:.1} trials/s{sr}",
+                    self.label,
                     self.total,
                     100.0 * d as f64 / self.total.max(1) as f64
                 ));
