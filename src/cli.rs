@@ -19,6 +19,11 @@ use crate::run::record::Mode;
 use crate::run::runner::{run_locked, RunConfig, Shard};
 use crate::run::trial::TrialContext;
 use crate::scene;
+use crate::sweep::definition::{holds_sweep, Point, SweepDef};
+use crate::sweep::page::write_sweep_report;
+use crate::sweep::runner::{run_sweep, SweepOptions};
+use crate::sweep::table::SweepRow;
+use crate::sweep::values::parse_vary;
 
 const ABOUT: &str = "Tests robot grasps of randomized cylinders in Rapier physics simulation.";
 
@@ -66,6 +71,9 @@ pub enum Command {
     Merge(MergeArgs),
     /// Re-run one trial of a finished run, print a phase-by-phase account, verify the row.
     Replay(ReplayArgs),
+    /// Run the scene once per value of one or more fields (a grid), paired on the same trials.
+    #[command(long_about = SWEEP_ABOUT)]
+    Sweep(SweepArgs),
 }
 
 const CHECK_ABOUT: &str = "\
@@ -257,28 +265,42 @@ fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf,
 /// Options of `report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// A run folder; give it twice (baseline, then change) to overlay two runs.
-    #[arg(long = "run", value_name = "DIR", required = true)]
+    /// A run folder or a sweep folder (the same as one --run).
+    #[arg(value_name = "DIR")]
+    pub folder: Option<PathBuf>,
+    /// A run folder (or a sweep folder); give it twice (baseline, then change) to overlay two runs.
+    #[arg(long = "run", value_name = "DIR")]
     pub runs: Vec<PathBuf>,
     /// Output file (default: the first run's folder/report.html).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
 }
 
-/// `report`: writes the HTML report and returns its path.
+/// `report`: writes the HTML report (of a run, two runs, or a sweep) and returns its path.
 pub fn report(a: &ReportArgs) -> Result<PathBuf> {
-    if a.runs.len() > 2 {
+    let runs: Vec<PathBuf> = a.folder.iter().chain(&a.runs).cloned().collect();
+    if runs.is_empty() || runs.len() > 2 {
         return Err(HarnessError::arg(
             "--run",
-            "give one run, or two to compare",
+            "give one run or sweep folder, or two runs to compare",
         ));
     }
     let out = a
         .out
         .clone()
-        .or_else(|| default_output(&a.runs))
-        .expect("at least one --run");
-    write_report(&a.runs, &out)?;
+        .or_else(|| default_output(&runs))
+        .expect("at least one folder");
+    if let Some(d) = runs.iter().find(|d| holds_sweep(d)) {
+        if runs.len() > 1 {
+            return Err(HarnessError::arg(
+                "--run",
+                format!("{} is a sweep folder: give it alone", d.display()),
+            ));
+        }
+        write_sweep_report(d, &out)?;
+    } else {
+        write_report(&runs, &out)?;
+    }
     Ok(out)
 }
 
@@ -495,4 +517,206 @@ pub fn pose_json(a: &PoseArgs) -> Result<String> {
         "rotation": rows,
     });
     Ok(serde_json::to_string(&v).expect("json"))
+}
+
+const SWEEP_ABOUT: &str = "\
+Run the scene once per value of one or more fields, paired on the same trials.
+
+--vary SECTION.FIELD=START:STOP:COUNT (COUNT >= 1 evenly spaced values, both ends included) or
+--vary SECTION.FIELD=a,b,c (values as --set takes them) names any scene field by its dotted
+path; two --vary make a grid (every combination, the first --vary outermost). Every value is a
+normal run folder OUT/values/NNN_field=value (report, replay, check and --resume work on it),
+all with the same seed: trial k of every value samples the same cylinder. Every value is
+checked before any run starts.
+
+OUT (default results/sweep-<scene>-<seed>-<trials>) holds sweep.json (the definition; --resume
+refuses another), and once every value is finished sweep.csv: per value the trials, successes,
+rate, Wilson 95% interval, every outcome, and paired against the reference value (the first,
+or --reference) the trials that went success->failure and failure->success with the exact
+McNemar p-value. --shard I/N runs shard I of every value; `merge --out DIR SHARD_SWEEP_DIR...`
+merges the shards of a sweep. --report writes OUT/report.html.";
+
+/// Options of `sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A scene field and its values: SECTION.FIELD=START:STOP:COUNT (inclusive) or
+    /// SECTION.FIELD=a,b,c. Repeat for a grid (first outermost).
+    #[arg(
+        long = "vary",
+        value_name = "SECTION.FIELD=VALUES",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub vary: Vec<String>,
+    /// The value the others are paired against (default: the first); for a grid one value
+    /// per field, comma-separated, in --vary order.
+    #[arg(long, value_name = "VALUE", allow_hyphen_values = true)]
+    pub reference: Option<String>,
+    /// The run options every value shares.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// A finished sweep: its definition, folder and table.
+pub struct SweepDone {
+    /// The definition.
+    pub def: SweepDef,
+    /// The sweep folder.
+    pub dir: PathBuf,
+    /// The rows of `sweep.csv`.
+    pub rows: Vec<SweepRow>,
+}
+
+/// `sweep`: checks every value, runs them, writes `sweep.csv` (and with `--report` the page).
+pub fn sweep(a: &SweepArgs) -> Result<SweepDone> {
+    let vary = a
+        .vary
+        .iter()
+        .map(|v| parse_vary(v))
+        .collect::<Result<Vec<_>>>()?;
+    let (base, _) = prepare_run(&a.run)?;
+    let run = (a.run.seed, a.run.trials, a.run.mode, base.shard);
+    let scene_file = base.scene.path.display().to_string();
+    let mut def = SweepDef::new(scene_file, a.run.set.clone(), vary, run)?;
+    def.reference = reference_index(&def, a.reference.as_deref())?;
+    let prepare = |p: &Point| prepare_point(a, &def, p);
+    check_points(a, &def, &prepare)?;
+    let dir = a.run.out.clone().unwrap_or_else(|| sweep_dir(&base, &def));
+    let opts = SweepOptions {
+        dir: dir.clone(),
+        resume: a.run.resume,
+        force: a.run.force,
+        progress: !a.run.quiet,
+    };
+    let rows = run_sweep(&def, &opts, &prepare)?;
+    if a.run.report {
+        write_sweep_report(&dir, &dir.join("report.html"))?;
+    }
+    Ok(SweepDone { def, dir, rows })
+}
+
+/// The run of point `p`: the sweep's run options with the point's overrides after `--set`.
+fn prepare_point(a: &SweepArgs, def: &SweepDef, p: &Point) -> Result<(RunConfig, TrialContext)> {
+    let mut args = a.run.clone();
+    args.set = def.overrides_of(p);
+    args.out = Some(PathBuf::from("."));
+    prepare_run(&args)
+}
+
+/// Loads every value of every field alone, then every point, before any run starts; an
+/// error names the `--vary` argument, the field and the value.
+fn check_points(
+    a: &SweepArgs,
+    def: &SweepDef,
+    prepare: &dyn Fn(&Point) -> Result<(RunConfig, TrialContext)>,
+) -> Result<()> {
+    let scene_path = a.run.scene.clone().unwrap_or_else(default_scene);
+    for (arg, v) in a.vary.iter().zip(&def.vary) {
+        for x in &v.values {
+            let mut set = a.run.set.clone();
+            set.push(v.set(x));
+            scene::load(&scene_path, &set).map_err(|e| {
+                HarnessError::arg(
+                    "--vary",
+                    format!("`{arg}`: value `{x}` of field `{}`: {}", v.field, inner(&e)),
+                )
+            })?;
+        }
+    }
+    for p in def.points() {
+        prepare(&p).map_err(|e| {
+            HarnessError::arg(
+                "--vary",
+                format!(
+                    "{}: the point {}: {}",
+                    a.vary.join(" "),
+                    def.label(&p),
+                    inner(&e)
+                ),
+            )
+        })?;
+    }
+    Ok(())
+}
+
+/// The message of a scene or `--set` error without its file or argument prefix.
+fn inner(e: &HarnessError) -> String {
+    match e {
+        HarnessError::Scene { message, .. } | HarnessError::Arg { message, .. } => message.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The index of the point `--reference` names (default 0): one value per field,
+/// comma-separated, each equal as text or as a number to the point's value.
+fn reference_index(def: &SweepDef, reference: Option<&str>) -> Result<usize> {
+    let Some(r) = reference else { return Ok(0) };
+    let parts: Vec<&str> = if def.vary.len() == 1 {
+        vec![r.trim()]
+    } else {
+        r.split(',').map(str::trim).collect()
+    };
+    let same = |x: &str, y: &str| {
+        x == y || matches!((x.parse::<f64>(), y.parse::<f64>()), (Ok(a), Ok(b)) if a == b)
+    };
+    let found = def.points().into_iter().find(|p| {
+        p.values.len() == parts.len() && p.values.iter().zip(&parts).all(|(v, q)| same(v, q))
+    });
+    found.map(|p| p.index).ok_or_else(|| {
+        let fields: Vec<&str> = def.vary.iter().map(|v| v.field.as_str()).collect();
+        HarnessError::arg(
+            "--reference",
+            format!(
+                "`{r}`: not a point of the sweep; give one value of each of {} (comma-separated), e.g. {}",
+                fields.join(", "),
+                def.points()[0].values.join(",")
+            ),
+        )
+    })
+}
+
+/// `results/sweep-<scene>-<seed>-<trials>` (`-kinematic`, `-shardIofN` appended).
+fn sweep_dir(base: &RunConfig, def: &SweepDef) -> PathBuf {
+    let mut name = format!(
+        "sweep-{}-{}-{}",
+        base.scene.scene.name, def.seed, def.trials
+    );
+    if def.mode == Mode::Kinematic {
+        name.push_str("-kinematic");
+    }
+    if let Some(s) = def.shard {
+        name.push_str(&format!("-shard{}of{}", s.index, s.count));
+    }
+    PathBuf::from("results").join(name)
+}
+
+/// The terminal table of a sweep: per value its field values, successes, rate with Wilson
+/// interval, and the paired counts and McNemar p against the reference.
+pub fn sweep_text(def: &SweepDef, rows: &[SweepRow]) -> String {
+    use crate::analysis::format::{p_value, pct};
+    let fields: Vec<&str> = def.vary.iter().map(|v| v.field.as_str()).collect();
+    let mut s = format!(
+        "sweep of {} | {} values x {} trials | seed {} | paired against value {}\n",
+        fields.join(" x "),
+        rows.len(),
+        rows.first().map_or(0, |r| r.trials),
+        def.seed,
+        def.reference
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{:>4}  {:<24} {:>6}/{:<6} {:>6} ({}-{})  s->f {:>5}  f->s {:>5}  p {}\n",
+            r.value,
+            r.values.join(","),
+            r.successes,
+            r.trials,
+            pct(r.rate),
+            pct(r.wilson95[0]),
+            pct(r.wilson95[1]),
+            r.success_to_failure,
+            r.failure_to_success,
+            p_value(r.mcnemar_p)
+        ));
+    }
+    s
 }

@@ -10,7 +10,8 @@
 //! nalgebra ↔ glam border in [`geometry`]) → one [`outcome::Outcome`] in a
 //! [`run::record::TrialRecord`] ([`run::trial`]) → ordered, interrupt-safe CSV rows and a
 //! summary ([`run::runner`]) → statistics, the regression gate and the HTML report
-//! ([`analysis`]). [`cli`] turns arguments into these calls.
+//! ([`analysis`]). A [`sweep`] runs one such run per value of varied scene fields and pairs
+//! them trial by trial. [`cli`] turns arguments into these calls.
 
 pub mod analysis;
 pub mod cli;
@@ -25,4 +26,5 @@ pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod stop;
+pub mod sweep;
 pub mod validate;

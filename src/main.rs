@@ -6,6 +6,8 @@ use clap::Parser;
 use grasp_harness::cli::{self, Cli, Command};
 use grasp_harness::console::{say, say_line, warn_line};
 use grasp_harness::error::HarnessError;
+use grasp_harness::sweep::definition::holds_sweep;
+use grasp_harness::sweep::merge::merge_sweep;
 
 fn main() -> ExitCode {
     let args = Cli::parse();
@@ -43,6 +45,21 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
         Some(Command::Report(r)) => {
             let path = cli::report(&r)?;
             say_line(&format!("wrote {}", path.display()));
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Merge(m)) if m.shards.iter().any(|d| holds_sweep(d)) => {
+            let (def, rows) = merge_sweep(&m.out, &m.shards, m.force)?;
+            say(&cli::sweep_text(&def, &rows));
+            say_line(&format!("wrote {}", m.out.join("sweep.csv").display()));
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Sweep(s)) => {
+            let done = cli::sweep(&s)?;
+            say(&cli::sweep_text(&done.def, &done.rows));
+            say_line(&format!("wrote {}", done.dir.join("sweep.csv").display()));
+            if s.run.report {
+                say_line(&format!("wrote {}", done.dir.join("report.html").display()));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Merge(m)) => {

@@ -61,8 +61,8 @@ struct Page<'a> {
     plots: Vec<String>,
 }
 
-/// The page's style sheet (inline, so the page is self-contained).
-const CSS: &str = "
+/// The page's style sheet (inline, so the page is self-contained; the sweep page too).
+pub(crate) const CSS: &str = "
 body{font-family:system-ui,-apple-system,'Segoe UI',Roboto,Helvetica,Arial,sans-serif;margin:1.5em auto;max-width:1700px;padding:0 1em;color:#222}
 h1{font-size:1.6em;margin-bottom:.2em}h2{margin-top:1.6em;border-bottom:1px solid #ccc;padding-bottom:.2em}
 table{border-collapse:collapse;font-size:.9em;margin:.5em 0}
@@ -339,7 +339,7 @@ fn status_cell(a: &Analysed, r: usize) -> String {
 }
 
 /// The `width` attribute of an SVG's root element (pixels).
-fn svg_width(svg: &str) -> u32 {
+pub(crate) fn svg_width(svg: &str) -> u32 {
     svg.find("width=\"")
         .and_then(|i| {
             let rest = &svg[i + 7..];
