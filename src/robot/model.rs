@@ -15,6 +15,7 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
 use crate::error::Result;
+use crate::geometry::MeshCollision;
 use crate::robot::urdf::{read_urdf, urdf_err, UrdfIndex};
 use crate::validate::{finite, positive};
 use serde::{Deserialize, Serialize};
@@ -40,6 +41,10 @@ pub struct RobotConfig {
     pub home: Vec<f64>,
     /// Open finger joint position, metres per finger.
     pub finger_open: f64,
+    /// How collision meshes become shapes, for clearance checks and physics alike.
+    /// Optional, default `convex_hull`.
+    #[serde(default, skip_serializing_if = "MeshCollision::is_default")]
+    pub mesh_collision: MeshCollision,
 }
 
 impl RobotConfig {
@@ -204,6 +209,9 @@ pub struct RobotModel {
     pub arm_joint_names: Vec<String>,
     /// Finger joint names.
     pub finger_joint_names: [String; 2],
+    /// How collision meshes became shapes (`robot.mesh_collision`); the physics arm
+    /// converts them the same way.
+    pub mesh_collision: MeshCollision,
 }
 
 fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -275,6 +283,7 @@ impl RobotModel {
             finger_open: cfg.finger_open,
             arm_joint_names: cfg.arm_joints.clone(),
             finger_joint_names: [cfg.finger_joints[0].clone(), cfg.finger_joints[1].clone()],
+            mesh_collision: cfg.mesh_collision,
         })
     }
 
@@ -372,8 +381,12 @@ impl RobotModel {
 
 /// Collision shapes per URDF link (URDF order): every collision element must yield at
 /// least one shape, each with a finite, non-degenerate bounding box.
-fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, SharedShape)>>> {
-    let per_element = crate::geometry::urdf_link_shapes(urdf);
+fn link_shapes(
+    urdf: &urdf_rs::Robot,
+    path: &Path,
+    mesh: MeshCollision,
+) -> Result<Vec<Vec<(Pose, SharedShape)>>> {
+    let per_element = crate::geometry::urdf_link_shapes(urdf, mesh);
     let mut out = Vec::with_capacity(per_element.len());
     for (l, elements) in urdf.links.iter().zip(per_element) {
         for (k, (c, shapes)) in l.collision.iter().zip(&elements).enumerate() {
@@ -446,7 +459,7 @@ fn build_links(
     path: &Path,
     cfg: &RobotConfig,
 ) -> Result<Vec<LinkModel>> {
-    let mut shapes = link_shapes(urdf, path)?;
+    let mut shapes = link_shapes(urdf, path, cfg.mesh_collision)?;
     let drives = drives(urdf, index, cfg);
     let mut links = Vec::with_capacity(order.len());
     for &o in order {

@@ -5,9 +5,7 @@
 use std::path::Path;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use rapier3d::prelude::{
-    ColliderBuilder, MassProperties, MeshConverter, RigidBodyBuilder, SharedShape,
-};
+use rapier3d::prelude::{ColliderBuilder, MassProperties, RigidBodyBuilder, SharedShape};
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 
 use crate::error::Result;
@@ -178,15 +176,15 @@ fn merged_inertial(
     }
 }
 
-/// Loads the merged URDF with rapier3d-urdf (fixed root, URDF inertials, convex-hull
-/// colliders) and gives every link one compound collider.
-fn load_multibody(merged: &urdf_rs::Robot) -> UrdfRobot {
+/// Loads the merged URDF with rapier3d-urdf (fixed root, URDF inertials, meshes converted
+/// by `mesh`, the model's `robot.mesh_collision`) and gives every link one compound collider.
+fn load_multibody(merged: &urdf_rs::Robot, mesh: crate::geometry::MeshCollision) -> UrdfRobot {
     let options = UrdfLoaderOptions {
         make_roots_fixed: true,
         squeeze_empty_fixed_links: true,
         enable_joint_collisions: false,
         apply_imported_mass_props: true,
-        mesh_converter: Some(MeshConverter::ConvexHull),
+        mesh_converter: Some(mesh.converter()),
         rigid_body_blueprint: RigidBodyBuilder::dynamic()
             .gravity_scale(0.0)
             .can_sleep(false),
@@ -195,7 +193,7 @@ fn load_multibody(merged: &urdf_rs::Robot) -> UrdfRobot {
         collider_blueprint: ColliderBuilder::default().mass_properties(MassProperties::default()),
         ..UrdfLoaderOptions::default()
     };
-    let mut robot = UrdfRobot::from_robot(merged, options, Path::new("/"));
+    let mut robot = crate::geometry::load_urdf_robot(merged, options, mesh);
     // One compound collider per link instead of one collider per primitive: the
     // project's Panda has 92 primitives, and as separate colliders they cost the broad
     // and narrow phase more than the contacts are worth.
@@ -323,7 +321,7 @@ impl PreparedArm {
     pub fn new(model: &RobotModel) -> Result<Self> {
         let keep = model.finger_links.map(|f| model.links[f].name.as_str());
         let merged = merge_fixed_links(&model.urdf, &keep);
-        let robot = load_multibody(&merged.robot);
+        let robot = load_multibody(&merged.robot, model.mesh_collision);
         check_colliders(&robot, &merged.robot, &model.urdf_path)?;
         let index = RapierIndex {
             robot: &robot,
