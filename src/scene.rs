@@ -81,6 +81,25 @@ impl LoadedScene {
         let dir = self.path.parent().unwrap_or_else(|| Path::new("."));
         dir.join(&self.scene.robot.urdf)
     }
+
+    /// The `robot.package_paths`, each resolved against the scene file's folder.
+    pub fn package_paths(&self) -> Vec<PathBuf> {
+        let dir = self.path.parent().unwrap_or_else(|| Path::new("."));
+        self.scene
+            .robot
+            .package_paths
+            .iter()
+            .map(|p| dir.join(p))
+            .collect()
+    }
+
+    /// The robot model of the scene: its URDF read with its package paths (both resolved
+    /// against the scene file's folder) and checked against `robot`.
+    pub fn robot_model(&self) -> Result<crate::robot::model::RobotModel> {
+        let path = self.urdf_path();
+        let urdf = crate::robot::urdf::read_urdf_with(&path, &self.package_paths())?;
+        crate::robot::model::RobotModel::from_urdf(urdf, &path, &self.scene.robot)
+    }
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {

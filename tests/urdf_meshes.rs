@@ -1,5 +1,7 @@
 //! Collision meshes as vendors ship them: STL (binary and ASCII), OBJ files with several
-//! objects (V-HACD output), and the scene's choice of hull or convex decomposition.
+//! objects (V-HACD output), `package://` URIs found beside the URDF, in its ancestors or
+//! in the scene's `robot.package_paths`, and the scene's choice of hull or convex
+//! decomposition.
 
 mod common;
 use common::{chain_config, write};
@@ -8,7 +10,7 @@ use std::path::Path;
 
 use grasp_harness::geometry::{load_urdf_robot, mesh_shapes, MeshCollision};
 use grasp_harness::robot::model::{RobotConfig, RobotModel};
-use grasp_harness::robot::urdf::parse_urdf;
+use grasp_harness::robot::urdf::{parse_urdf, parse_urdf_with, resolve_mesh_with};
 use grasp_harness::sim::arm::PreparedArm;
 use parry3d::math::{Pose, Vector};
 use parry3d::shape::SharedShape;
@@ -300,6 +302,121 @@ fn the_scene_chooses_the_mesh_collision() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("convex_hull"), "{err}");
+}
+
+#[test]
+fn package_uris_resolve_beside_in_ancestors_and_in_package_paths() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path().canonicalize().unwrap();
+    let stl = binary_stl(&tetrahedron());
+    let put = |rel: &str| {
+        let p = root.join(rel);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, &stl).unwrap();
+        p
+    };
+    // A ROS workspace: ws/src/my_robot/{urdf,meshes}, a sibling package, a shared folder.
+    let urdf_dir = root.join("ws/src/my_robot/urdf");
+    std::fs::create_dir_all(&urdf_dir).unwrap();
+    let own = put("ws/src/my_robot/meshes/a.stl");
+    let beside = put("ws/src/my_robot/urdf/pkg_beside/b.stl");
+    let sibling = put("ws/src/other_pkg/c.stl");
+    let listed = put("elsewhere/share/far_pkg/d.stl");
+    let named = put("elsewhere/exact_pkg/e.stl");
+    let pkgs = [
+        root.join("elsewhere/share"),
+        root.join("elsewhere/exact_pkg"),
+    ];
+    let r = |uri: &str| resolve_mesh_with(uri, &urdf_dir, &pkgs);
+    // An ancestor named like the package.
+    assert_eq!(r("package://my_robot/meshes/a.stl").unwrap(), own);
+    // A folder of that name beside the URDF, or in an ancestor.
+    assert_eq!(r("package://pkg_beside/b.stl").unwrap(), beside);
+    assert_eq!(r("package://other_pkg/c.stl").unwrap(), sibling);
+    // The package paths: P/NAME, or P itself named NAME.
+    assert_eq!(r("package://far_pkg/d.stl").unwrap(), listed);
+    assert_eq!(r("package://exact_pkg/e.stl").unwrap(), named);
+    assert!(resolve_mesh_with("package://far_pkg/d.stl", &urdf_dir, &[]).is_err());
+    // file:// absolute paths and relative paths still work.
+    assert_eq!(r(&format!("file://{}", own.display())).unwrap(), own);
+    assert_eq!(r("../meshes/a.stl").unwrap(), own);
+    // Not found: every place tried, ancestors nearest first, then the package paths.
+    let tried = r("package://nowhere/x.stl").unwrap_err();
+    assert_eq!(tried[0], urdf_dir.join("nowhere/x.stl"));
+    assert_eq!(tried[1], root.join("ws/src/my_robot/nowhere/x.stl"));
+    assert_eq!(
+        tried[tried.len() - 1],
+        root.join("elsewhere/exact_pkg/nowhere/x.stl")
+    );
+    // Through the URDF reader, with the places tried in the one-line error.
+    let c = mesh_collision("package://far_pkg/d.stl", None, "0 0 0");
+    let path = urdf_dir.join("r.urdf");
+    let urdf = parse_urdf_with(&chain(&c, ""), &path, &pkgs).unwrap();
+    let m = RobotModel::from_urdf(urdf, &path, &cfg(MeshCollision::ConvexHull)).unwrap();
+    assert_eq!(shapes(&m, "l1").len(), 1);
+    let err = parse_urdf(&chain(&c, ""), &path).unwrap_err().to_string();
+    assert!(!err.contains('\n'), "{err}");
+    for needle in ["link `l1`", "package://far_pkg/d.stl", "not found", "tried"] {
+        assert!(err.contains(needle), "lacks {needle}: {err}");
+    }
+    assert!(
+        err.contains(&root.join("far_pkg/d.stl").display().to_string()),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_scene_package_paths_are_relative_to_the_scene_folder() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path().canonicalize().unwrap();
+    std::fs::create_dir_all(root.join("scenes/vendor/hand_pkg")).unwrap();
+    std::fs::write(
+        root.join("scenes/vendor/hand_pkg/hand.stl"),
+        binary_stl(&cube([-0.03, -0.1, 0.0], [0.03, 0.1, 0.08])),
+    )
+    .unwrap();
+    // The project's Panda with the hand's first collision element a package:// STL.
+    let urdf = std::fs::read_to_string(common::scene("panda.urdf")).unwrap();
+    let hand = urdf.find("<link name=\"panda_hand\"").unwrap();
+    let geo = hand + urdf[hand..].find("<geometry>").unwrap() + "<geometry>".len();
+    let geo_end = geo + urdf[geo..].find("</geometry>").unwrap();
+    let urdf = format!(
+        "{}<mesh filename=\"package://hand_pkg/hand.stl\"/>{}",
+        &urdf[..geo],
+        &urdf[geo_end..]
+    );
+    std::fs::create_dir_all(root.join("robot")).unwrap();
+    std::fs::write(root.join("robot/panda.urdf"), urdf).unwrap();
+    let scene = std::fs::read_to_string(common::scene("default.toml"))
+        .unwrap()
+        .replace(
+            "urdf = \"panda.urdf\"",
+            "urdf = \"../robot/panda.urdf\"\npackage_paths = [\"vendor\"]",
+        );
+    let path = write(&root.join("scenes"), "s.toml", &scene);
+    let loaded = grasp_harness::scene::load(&path, &[]).unwrap();
+    assert_eq!(loaded.package_paths(), [root.join("scenes/vendor")]);
+    let default = grasp_harness::scene::load(&common::scene("default.toml"), &[]).unwrap();
+    assert!(
+        default.scene.robot.package_paths.is_empty(),
+        "optional, none by default"
+    );
+    let m = loaded
+        .robot_model()
+        .expect("the mesh is found through package_paths");
+    assert!(!shapes(&m, "panda_hand").is_empty());
+    // Without the package path the mesh is not found, and the error says where it looked.
+    let text = scene.replace("package_paths = [\"vendor\"]\n", "");
+    let path = write(&root.join("scenes"), "t.toml", &text);
+    let err = grasp_harness::scene::load(&path, &[])
+        .unwrap()
+        .robot_model()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("package://hand_pkg/hand.stl") && err.contains("not found"),
+        "{err}"
+    );
 }
 
 #[test]

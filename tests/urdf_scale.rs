@@ -41,6 +41,7 @@ fn cfg(n: usize) -> RobotConfig {
         tcp_offset: [0.0; 3],
         home: vec![0.0, 0.0],
         finger_open: 0.01,
+        package_paths: Vec::new(),
         mesh_collision: Default::default(),
     }
 }

@@ -17,6 +17,7 @@ fuzz_target!(|data: &[u8]| {
         tcp_offset: [0.0, 0.0, 0.1],
         home: vec![0.0, 0.0],
         finger_open: 0.01,
+        package_paths: Vec::new(),
         mesh_collision: Default::default(),
     };
     if let Ok(model) = grasp_harness::robot::model::RobotModel::from_urdf(urdf, path, &cfg) {

@@ -41,6 +41,10 @@ pub struct RobotConfig {
     pub home: Vec<f64>,
     /// Open finger joint position, metres per finger.
     pub finger_open: f64,
+    /// Extra folders searched for `package://NAME/...` mesh URIs (after the URDF's folder
+    /// and its ancestors), relative to the scene file's folder. Optional, default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub package_paths: Vec<PathBuf>,
     /// How collision meshes become shapes, for clearance checks and physics alike.
     /// Optional, default `convex_hull`.
     #[serde(default, skip_serializing_if = "MeshCollision::is_default")]

@@ -16,43 +16,75 @@ pub fn urdf_err(file: &Path, message: impl Into<String>) -> HarnessError {
     }
 }
 
-/// Resolves a mesh URI against the URDF's folder: `package://pkg/rest` tries
-/// `<dir>/pkg/rest`, `<dir>/rest` and `<dir>/../pkg/rest`; `file://` and relative paths
-/// are taken as paths. Returns the first existing file or the list of places tried.
+/// Resolves a mesh URI against the URDF's folder with no extra package paths
+/// ([`resolve_mesh_with`]).
 pub fn resolve_mesh(uri: &str, urdf_dir: &Path) -> std::result::Result<PathBuf, Vec<PathBuf>> {
-    let mut tried = Vec::new();
+    resolve_mesh_with(uri, urdf_dir, &[])
+}
+
+/// Resolves a mesh URI against the URDF's folder. `package://NAME/rest` is looked for in
+/// every ancestor A of `urdf_dir` (inclusive, nearest first): `A/rest` if A is named NAME,
+/// then `A/NAME/rest`; then in each of `package_paths` P the same way (`P/rest` if P is
+/// named NAME, then `P/NAME/rest`) — the ROS_PACKAGE_PATH idea. `file://` URIs are
+/// absolute paths; anything else is a path relative to `urdf_dir`. Returns the first
+/// existing file or the places tried, in order.
+pub fn resolve_mesh_with(
+    uri: &str,
+    urdf_dir: &Path,
+    package_paths: &[PathBuf],
+) -> std::result::Result<PathBuf, Vec<PathBuf>> {
     let candidates: Vec<PathBuf> = if let Some(rest) = uri.strip_prefix("package://") {
-        let mut v = vec![urdf_dir.join(rest)];
-        if let Some((_, tail)) = rest.split_once('/') {
-            v.push(urdf_dir.join(tail));
+        let (name, tail) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut v = Vec::new();
+        for a in urdf_dir
+            .ancestors()
+            .chain(package_paths.iter().map(PathBuf::as_path))
+        {
+            if a.file_name().is_some_and(|n| n == name) {
+                v.push(a.join(tail));
+            }
+            v.push(a.join(name).join(tail));
         }
-        v.push(urdf_dir.join("..").join(rest));
+        let mut seen = HashSet::new();
+        v.retain(|p| seen.insert(p.clone()));
         v
     } else if let Some(rest) = uri.strip_prefix("file://") {
         vec![PathBuf::from(rest)]
     } else {
         vec![urdf_dir.join(uri)]
     };
-    for c in candidates {
-        if c.is_file() {
-            return Ok(c);
-        }
-        tried.push(c);
+    match candidates.iter().find(|c| c.is_file()) {
+        Some(c) => Ok(c.canonicalize().unwrap_or_else(|_| c.clone())),
+        None => Err(candidates),
     }
-    Err(tried)
 }
 
 /// Reads and parses a URDF file, resolving every mesh URI (a missing mesh is an error).
 pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
+    read_urdf_with(path, &[])
+}
+
+/// [`read_urdf`] with extra folders searched for `package://` meshes (the scene's
+/// `robot.package_paths`, already resolved against the scene's folder).
+pub fn read_urdf_with(path: &Path, package_paths: &[PathBuf]) -> Result<urdf_rs::Robot> {
     let text =
         std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading URDF", e))?;
-    parse_urdf(&text, path)
+    parse_urdf_with(&text, path, package_paths)
 }
 
 /// Parses URDF text as if read from `path` (mesh URIs resolve against its folder). A
 /// collision mesh that is not found is an error; visual meshes are never used, so one that
 /// is not found is left as written.
 pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
+    parse_urdf_with(text, path, &[])
+}
+
+/// [`parse_urdf`] with extra folders searched for `package://` meshes.
+pub fn parse_urdf_with(
+    text: &str,
+    path: &Path,
+    package_paths: &[PathBuf],
+) -> Result<urdf_rs::Robot> {
     // urdf-rs's XML layer (RustyXML) panics on some malformed input (an unbound namespace
     // prefix, found by fuzzing): that is malformed XML too, not a crash.
     let text = declare_prefixes(text);
@@ -69,7 +101,7 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     for link in &mut robot.links {
         for c in &mut link.collision {
             if let urdf_rs::Geometry::Mesh { filename, .. } = &mut c.geometry {
-                *filename = resolved(filename, &dir).map_err(|tried| {
+                *filename = resolved(filename, &dir, package_paths).map_err(|tried| {
                     urdf_err(
                         path,
                         format!(
@@ -82,7 +114,7 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
         }
         for v in &mut link.visual {
             if let urdf_rs::Geometry::Mesh { filename, .. } = &mut v.geometry {
-                if let Ok(p) = resolved(filename, &dir) {
+                if let Ok(p) = resolved(filename, &dir, package_paths) {
                     *filename = p;
                 }
             }
@@ -109,7 +141,9 @@ pub fn declare_prefixes(text: &str) -> std::borrow::Cow<'_, str> {
             .map_or(0, |k| k + 1);
         let prefix = &text[start..i];
         let before = start.checked_sub(1).map(|k| bytes[k]);
-        let after_ok = bytes.get(i + 1).is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_');
+        let after_ok = bytes
+            .get(i + 1)
+            .is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_');
         let named = matches!(before, Some(b'<' | b'/' | b' ' | b'\t' | b'\n' | b'\r'));
         if !named || !after_ok || prefix.is_empty() || prefix == "xmlns" || prefix == "xml" {
             continue;
@@ -142,9 +176,13 @@ fn find_root(text: &str) -> Option<usize> {
     })
 }
 
-/// [`resolve_mesh`] as a path string, or the places tried as one list.
-fn resolved(uri: &str, dir: &Path) -> std::result::Result<String, String> {
-    resolve_mesh(uri, dir)
+/// [`resolve_mesh_with`] as a path string, or the places tried as one list.
+fn resolved(
+    uri: &str,
+    dir: &Path,
+    package_paths: &[PathBuf],
+) -> std::result::Result<String, String> {
+    resolve_mesh_with(uri, dir, package_paths)
         .map(|p| p.to_string_lossy().into_owned())
         .map_err(|tried| {
             tried

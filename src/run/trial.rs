@@ -132,7 +132,7 @@ impl TrialContext {
     /// dynamic mode, prepares the arm for Rapier.
     pub fn new(loaded: &LoadedScene, mode: Mode, seed: u64) -> Result<Self> {
         let scene = &loaded.scene;
-        let robot = RobotModel::load(&loaded.urdf_path(), &scene.robot)?;
+        let robot = loaded.robot_model()?;
         let physics = match mode {
             Mode::Kinematic => Physics::Kinematic,
             Mode::Dynamic => Physics::Dynamic(Box::new(DynamicsContext::new(&robot, scene)?)),

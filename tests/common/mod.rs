@@ -91,6 +91,7 @@ pub fn chain_config() -> grasp_harness::robot::model::RobotConfig {
         tcp_offset: [0.0, 0.0, 0.1],
         home: vec![0.0, 0.0],
         finger_open: 0.01,
+        package_paths: Vec::new(),
         mesh_collision: Default::default(),
     }
 }
