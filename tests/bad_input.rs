@@ -248,6 +248,34 @@ fn missing_mesh_file() {
 }
 
 #[test]
+fn unsupported_collision_mesh_format() {
+    let d = tempfile::tempdir().unwrap();
+    // The 2F-85 ships Collada collision meshes next to its OBJ ones: a .dae is named, not
+    // silently dropped geometry.
+    std::fs::write(d.path().join("hand.dae"), "<COLLADA/>").unwrap();
+    let urdf = panda_text();
+    let hand = urdf.find("<link name=\"panda_hand\"").unwrap();
+    let geo = hand + urdf[hand..].find("<geometry>").unwrap() + "<geometry>".len();
+    let geo_end = geo + urdf[geo..].find("</geometry>").unwrap();
+    let broken = format!(
+        "{}<mesh filename=\"hand.dae\"/>{}",
+        &urdf[..geo],
+        &urdf[geo_end..]
+    );
+    let text = with_urdf(d.path(), &broken);
+    let o = run_scene_text(&d, &text);
+    assert_bad_input(
+        &o,
+        &[
+            "robot.urdf",
+            "panda_hand",
+            "hand.dae",
+            "supported: .obj, .stl",
+        ],
+    );
+}
+
+#[test]
 fn zero_trials() {
     let o = harness(&["run", "--trials", "0", "--mode", "kinematic"]);
     assert_bad_input(&o, &["--trials", "at least 1"]);

@@ -1,7 +1,7 @@
 //! Collision meshes as vendors ship them: STL (binary and ASCII), OBJ files with several
 //! objects (V-HACD output), `package://` URIs found beside the URDF, in its ancestors or
-//! in the scene's `robot.package_paths`, and the scene's choice of hull or convex
-//! decomposition.
+//! in the scene's `robot.package_paths`, formats the harness cannot read, visual meshes
+//! that are never needed, and the scene's choice of hull or convex decomposition.
 
 mod common;
 use common::{chain_config, write};
@@ -417,6 +417,50 @@ fn the_scene_package_paths_are_relative_to_the_scene_folder() {
         err.contains("package://hand_pkg/hand.stl") && err.contains("not found"),
         "{err}"
     );
+}
+
+#[test]
+fn an_unsupported_collision_mesh_is_a_one_line_error() {
+    let d = tempfile::tempdir().unwrap();
+    // Whether or not the file exists: the format is judged by the extension.
+    write(d.path(), "part.dae", "<COLLADA/>");
+    for uri in ["part.dae", "missing.DAE", "part"] {
+        let c = mesh_collision(uri, None, "0 0 0");
+        let err = load_at(
+            &d.path().join("r.urdf"),
+            &chain(&c, ""),
+            MeshCollision::ConvexHull,
+        )
+        .unwrap_err();
+        assert!(!err.contains('\n'), "{err}");
+        for needle in ["link `l1`", &format!("`{uri}`"), ".obj, .stl", "r.urdf"] {
+            assert!(err.contains(needle), "lacks {needle}: {err}");
+        }
+    }
+}
+
+#[test]
+fn visual_meshes_are_never_needed() {
+    let d = tempfile::tempdir().unwrap();
+    write(d.path(), "look.dae", "<COLLADA/>");
+    write(d.path(), "garbage.obj", "this is not an OBJ file\n");
+    let visuals = [
+        "package://no_such_pkg/look.dae",
+        "missing.stl",
+        "look.dae",
+        "garbage.obj",
+    ]
+    .map(|u| format!("<visual><geometry><mesh filename=\"{u}\"/></geometry></visual>"))
+    .concat();
+    let c = "<collision><geometry><capsule radius=\"0.02\" length=\"0.2\"/></geometry></collision>";
+    let m = load_at(
+        &d.path().join("r.urdf"),
+        &chain(c, &visuals),
+        MeshCollision::ConvexHull,
+    )
+    .expect("visual meshes are not read");
+    assert_eq!(shapes(&m, "l1").len(), 1);
+    PreparedArm::new(&m).expect("nor by the physics arm");
 }
 
 #[test]

@@ -73,8 +73,9 @@ pub fn read_urdf_with(path: &Path, package_paths: &[PathBuf]) -> Result<urdf_rs:
 }
 
 /// Parses URDF text as if read from `path` (mesh URIs resolve against its folder). A
-/// collision mesh that is not found is an error; visual meshes are never used, so one that
-/// is not found is left as written.
+/// collision mesh that is not found, or not in a supported format
+/// ([`crate::geometry::MESH_FORMATS`]), is an error; visual meshes are never used, so one
+/// that is not found or not readable is left as written.
 pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     parse_urdf_with(text, path, &[])
 }
@@ -101,6 +102,16 @@ pub fn parse_urdf_with(
     for link in &mut robot.links {
         for c in &mut link.collision {
             if let urdf_rs::Geometry::Mesh { filename, .. } = &mut c.geometry {
+                if !crate::geometry::is_supported_mesh(Path::new(filename.as_str())) {
+                    return Err(urdf_err(
+                        path,
+                        format!(
+                            "link `{}`: collision mesh `{filename}` is not in a supported format (supported: {})",
+                            link.name,
+                            crate::geometry::supported_formats()
+                        ),
+                    ));
+                }
                 *filename = resolved(filename, &dir, package_paths).map_err(|tried| {
                     urdf_err(
                         path,
