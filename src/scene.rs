@@ -90,11 +90,23 @@ impl LoadedScene {
         RobotFiles {
             arm: self.urdf_path(),
             gripper: self.scene.gripper.urdf.as_ref().map(|g| self.dir().join(g)),
+            package_paths: self.package_paths(),
         }
     }
 
     fn dir(&self) -> &Path {
         self.path.parent().unwrap_or_else(|| Path::new("."))
+    }
+
+    /// The `robot.package_paths`, each resolved against the scene file's folder.
+    pub fn package_paths(&self) -> Vec<PathBuf> {
+        let dir = self.path.parent().unwrap_or_else(|| Path::new("."));
+        self.scene
+            .robot
+            .package_paths
+            .iter()
+            .map(|p| dir.join(p))
+            .collect()
     }
 }
 

@@ -43,6 +43,8 @@ fn cfg(n: usize) -> RobotConfig {
         base_xyz: [0.0; 3],
         base_rpy: [0.0; 3],
         home: vec![0.0, 0.0],
+        package_paths: Vec::new(),
+        mesh_collision: Default::default(),
     }
 }
 

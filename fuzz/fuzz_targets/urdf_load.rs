@@ -17,6 +17,8 @@ fuzz_target!(|data: &[u8]| {
         base_xyz: [0.0; 3],
         base_rpy: [0.0; 3],
         home: vec![0.0, 0.0],
+        package_paths: Vec::new(),
+        mesh_collision: Default::default(),
     };
     let gripper = grasp_harness::robot::gripper::GripperConfig {
         urdf: None,

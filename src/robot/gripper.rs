@@ -213,67 +213,72 @@ pub fn mimic_relations(
     drive: usize,
     path: &Path,
 ) -> Result<Vec<Option<Mimic>>> {
-    let n = urdf.joints.len();
-    let mut out: Vec<Option<Mimic>> = vec![None; n];
-    out[drive] = Some(Mimic::DRIVE);
-    for start in 0..n {
-        // Walk the leader chain from `start`, composing value = m · leader + o.
-        let mut chain = Vec::new();
-        let mut j = start;
-        let mut leads_to_drive = false;
-        while let Some(m) = &urdf.joints[j].mimic {
+    (0..urdf.joints.len())
+        .map(|j| {
             if j == drive {
-                leads_to_drive = true;
-                break;
-            }
-            if chain.contains(&j) {
-                let names: Vec<&str> = chain
-                    .iter()
-                    .map(|&k| urdf.joints[k].name.as_str())
-                    .collect();
-                return Err(urdf_err(
-                    path,
-                    format!(
-                        "joint `{}`: its <mimic> chain loops ({} -> ...)",
-                        urdf.joints[start].name,
-                        names.join(" -> ")
-                    ),
-                ));
-            }
-            chain.push(j);
-            j = index.joint(&m.joint).ok_or_else(|| {
-                urdf_err(
-                    path,
-                    format!(
-                        "joint `{}`: <mimic joint=\"{}\"> names no joint of the URDF",
-                        urdf.joints[chain[chain.len() - 1]].name,
-                        m.joint
-                    ),
-                )
-            })?;
-        }
-        leads_to_drive |= j == drive;
-        if !leads_to_drive || start == drive {
-            continue;
-        }
-        // Compose from the drive outwards; a direct follower is exactly (m, o).
-        let mut rel = Mimic::DRIVE;
-        for (k, &c) in chain.iter().rev().enumerate() {
-            let m = urdf.joints[c].mimic.as_ref().expect("in the chain");
-            let (mul, off) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
-            rel = if k == 0 {
-                Mimic {
-                    multiplier: mul,
-                    offset: off,
-                }
+                Ok(Some(Mimic::DRIVE))
             } else {
-                Mimic {
-                    multiplier: mul * rel.multiplier,
-                    offset: mul * rel.offset + off,
-                }
-            };
+                follow(urdf, index, drive, j, path)
+            }
+        })
+        .collect()
+}
+
+/// How joint `start` follows the drive through its `<mimic>` chain, or None if the chain
+/// ends elsewhere.
+fn follow(
+    urdf: &urdf_rs::Robot,
+    index: &UrdfIndex,
+    drive: usize,
+    start: usize,
+    path: &Path,
+) -> Result<Option<Mimic>> {
+    let mut chain = Vec::new();
+    let mut j = start;
+    while j != drive {
+        let Some(m) = &urdf.joints[j].mimic else {
+            return Ok(None);
+        };
+        if chain.contains(&j) {
+            let names: Vec<&str> = chain
+                .iter()
+                .map(|&k| urdf.joints[k].name.as_str())
+                .collect();
+            return Err(urdf_err(
+                path,
+                format!(
+                    "joint `{}`: its <mimic> chain loops ({} -> ...)",
+                    urdf.joints[start].name,
+                    names.join(" -> ")
+                ),
+            ));
         }
-        out[start] = Some(rel);
+        chain.push(j);
+        j = index.joint(&m.joint).ok_or_else(|| {
+            urdf_err(
+                path,
+                format!(
+                    "joint `{}`: <mimic joint=\"{}\"> names no joint of the URDF",
+                    urdf.joints[j].name, m.joint
+                ),
+            )
+        })?;
     }
-    Ok(out)
+    // Compose from the drive outwards; a direct follower is exactly (m, o).
+    let mut rel: Option<Mimic> = None;
+    for &c in chain.iter().rev() {
+        let m = urdf.joints[c].mimic.as_ref().expect("in the chain");
+        let (mul, off) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        rel = Some(match rel {
+            None => Mimic {
+                multiplier: mul,
+                offset: off,
+            },
+            Some(r) => Mimic {
+                multiplier: mul * r.multiplier,
+                offset: mul * r.offset + off,
+            },
+        });
+    }
+    Ok(rel)
 }

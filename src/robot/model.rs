@@ -15,8 +15,9 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
 use crate::error::Result;
+use crate::geometry::MeshCollision;
 use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
-use crate::robot::urdf::{read_urdf, urdf_err, UrdfIndex};
+use crate::robot::urdf::{read_urdf_with, urdf_err, UrdfIndex};
 use crate::validate::finite;
 use serde::{Deserialize, Serialize};
 
@@ -46,6 +47,14 @@ pub struct RobotConfig {
     pub base_rpy: [f64; 3],
     /// Home configuration of the arm joints, radians.
     pub home: Vec<f64>,
+    /// Extra folders searched for `package://NAME/...` mesh URIs (after the URDF's folder
+    /// and its ancestors), relative to the scene file's folder. Optional, default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub package_paths: Vec<PathBuf>,
+    /// How collision meshes become shapes, for clearance checks and physics alike.
+    /// Optional, default `convex_hull`.
+    #[serde(default, skip_serializing_if = "MeshCollision::is_default")]
+    pub mesh_collision: MeshCollision,
 }
 
 impl RobotConfig {
@@ -233,6 +242,9 @@ pub struct RobotModel {
     pub home: Vec<f64>,
     /// Arm joint names.
     pub arm_joint_names: Vec<String>,
+    /// How collision meshes became shapes (`robot.mesh_collision`); the physics arm
+    /// converts them the same way.
+    pub mesh_collision: MeshCollision,
 }
 
 fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -248,14 +260,17 @@ pub struct RobotFiles {
     pub arm: PathBuf,
     /// The separate gripper URDF.
     pub gripper: Option<PathBuf>,
+    /// Extra folders searched for `package://` meshes (`robot.package_paths`, resolved).
+    pub package_paths: Vec<PathBuf>,
 }
 
 impl RobotModel {
     /// Loads the URDF(s), joins a separate gripper to the arm, and checks every name used.
     pub fn load(files: &RobotFiles, cfg: &RobotConfig, gripper: &GripperConfig) -> Result<Self> {
-        let mut urdf = read_urdf(&files.arm)?;
+        let mut urdf = read_urdf_with(&files.arm, &files.package_paths)?;
         if let Some(g) = &files.gripper {
-            urdf = attach(urdf, read_urdf(g)?, &files.arm, g, gripper)?;
+            let gripper_urdf = read_urdf_with(g, &files.package_paths)?;
+            urdf = attach(urdf, gripper_urdf, &files.arm, g, gripper)?;
         }
         Self::from_urdf(urdf, &files.arm, cfg, gripper)
     }
@@ -283,7 +298,15 @@ impl RobotModel {
             model_of[o] = n;
         }
         let drives = drives(&urdf, &index, cfg, &mimics);
-        let links = build_links(&urdf, &index, &order, &model_of, path, &drives)?;
+        let links = build_links(
+            &urdf,
+            &index,
+            &order,
+            &model_of,
+            path,
+            &drives,
+            cfg.mesh_collision,
+        )?;
         let link_named = |n: &str| model_of[index.link(n).expect("checked names")];
         let joint_link = |n: &str| {
             let j = index.joint(n).expect("checked names");
@@ -325,6 +348,7 @@ impl RobotModel {
             self_pairs,
             home: cfg.home.clone(),
             arm_joint_names: cfg.arm_joints.clone(),
+            mesh_collision: cfg.mesh_collision,
         };
         model.gripper.opening = model.pad_distance(&model.home, gcfg.open);
         model.gripper.closed_width = model.pad_distance(&model.home, gcfg.closed);
@@ -524,8 +548,12 @@ fn shapes_closer(
 
 /// Collision shapes per URDF link (URDF order): every collision element must yield at
 /// least one shape, each with a finite, non-degenerate bounding box.
-fn link_shapes(urdf: &urdf_rs::Robot, path: &Path) -> Result<Vec<Vec<(Pose, SharedShape)>>> {
-    let per_element = crate::geometry::urdf_link_shapes(urdf);
+fn link_shapes(
+    urdf: &urdf_rs::Robot,
+    path: &Path,
+    mesh: MeshCollision,
+) -> Result<Vec<Vec<(Pose, SharedShape)>>> {
+    let per_element = crate::geometry::urdf_link_shapes(urdf, mesh);
     let mut out = Vec::with_capacity(per_element.len());
     for (l, elements) in urdf.links.iter().zip(per_element) {
         for (k, (c, shapes)) in l.collision.iter().zip(&elements).enumerate() {
@@ -638,8 +666,9 @@ fn build_links(
     model_of: &[usize],
     path: &Path,
     drives: &[Drive],
+    mesh_collision: MeshCollision,
 ) -> Result<Vec<LinkModel>> {
-    let mut shapes = link_shapes(urdf, path)?;
+    let mut shapes = link_shapes(urdf, path, mesh_collision)?;
     let mut links = Vec::with_capacity(order.len());
     for &o in order {
         let mut link = LinkModel {

@@ -91,6 +91,8 @@ pub fn chain_config() -> grasp_harness::robot::model::RobotConfig {
         base_xyz: [0.0; 3],
         base_rpy: [0.0; 3],
         home: vec![0.0, 0.0],
+        package_paths: Vec::new(),
+        mesh_collision: Default::default(),
     }
 }
 
