@@ -216,7 +216,7 @@ pub fn mimic_relations(
     let n = urdf.joints.len();
     let mut out: Vec<Option<Mimic>> = vec![None; n];
     out[drive] = Some(Mimic::DRIVE);
-    for start in 0..n {
+    for (start, joint) in urdf.joints.iter().enumerate() {
         // Walk the leader chain from `start`, composing value = m · leader + o.
         let mut chain = Vec::new();
         let mut j = start;
@@ -235,7 +235,7 @@ pub fn mimic_relations(
                     path,
                     format!(
                         "joint `{}`: its <mimic> chain loops ({} -> ...)",
-                        urdf.joints[start].name,
+                        joint.name,
                         names.join(" -> ")
                     ),
                 ));
