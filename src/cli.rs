@@ -12,6 +12,8 @@ use crate::analysis::gate::counts::Counts;
 use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
 use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
+use crate::robot::inspect::{inspect, RobotReport};
+use crate::robot::model::{is_home_outside_limits, RobotModel};
 use crate::run::files::RunFolder;
 use crate::run::finished::finished_run;
 use crate::run::lock::FolderLock;
@@ -19,6 +21,7 @@ use crate::run::record::Mode;
 use crate::run::runner::{run_locked, RunConfig, Shard};
 use crate::run::trial::TrialContext;
 use crate::scene;
+use crate::sim::arm::PreparedArm;
 
 const ABOUT: &str = "Tests robot grasps of randomized cylinders in Rapier physics simulation.";
 
@@ -34,8 +37,8 @@ and a readable summary on the terminal.
 
 `run` is the default subcommand: `grasp-harness --trials 1000` runs the default scene.
 
-Exit codes: 0 success, 1 a `check` that found a regression, 2 bad input or any other
-error, 130 interrupted (after writing the finished trials).";
+Exit codes: 0 success, 1 a `check` that found a regression, 2 bad input, a problem
+`robot` found, or any other error, 130 interrupted (after writing the finished trials).";
 
 /// The command line.
 #[derive(Debug, Parser)]
@@ -66,6 +69,9 @@ pub enum Command {
     Merge(MergeArgs),
     /// Re-run one trial of a finished run, print a phase-by-phase account, verify the row.
     Replay(ReplayArgs),
+    /// Print the scene's robot as a run loads it (chain, home TCP, gripper, colliders,
+    /// self-collision pairs); each problem found is a `problem:` line on stderr (exit 2).
+    Robot(RobotArgs),
 }
 
 const CHECK_ABOUT: &str = "\
@@ -316,6 +322,44 @@ pub struct ReplayArgs {
     /// Write per-step joint positions, TCP pose, cylinder pose and finger contacts as CSV.
     #[arg(long, value_name = "FILE")]
     pub trajectory: Option<PathBuf>,
+}
+
+/// Options of `robot`.
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// Scene file (TOML). Default: scenes/default.toml of this repository.
+    #[arg(long, value_name = "PATH")]
+    pub scene: Option<PathBuf>,
+    /// Override a scene field by its dotted TOML path, as for `run` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.FIELD=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// `robot`: loads the scene's robot exactly as a run does (the same errors, exit 2) and
+/// inspects it. The two loader checks a user comes here to diagnose are problems in the
+/// report instead of errors: a home outside the joint limits (the loader's message, the
+/// only problem then) and a largest cylinder wider than the opening.
+pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
+    let loaded = scene::load(&a.scene.clone().unwrap_or_else(default_scene), &a.set)?;
+    let s = &loaded.scene;
+    let mut model = match RobotModel::load(&loaded.robot_files(), &s.robot, &s.gripper) {
+        Ok(m) => m,
+        Err(e) if is_home_outside_limits(&e) => {
+            return Ok(RobotReport {
+                text: String::new(),
+                problems: vec![e.to_string()],
+            })
+        }
+        Err(e) => return Err(e),
+    };
+    model.skip_touching_gripper_pairs(s.acceptance.margin);
+    // The physics arm's own checks, as a (default, dynamic) run makes them.
+    PreparedArm::new(&model)?;
+    let mut report = inspect(&model, s.acceptance.margin);
+    if let Err(m) = scene::check_opening(s, model.gripper.opening) {
+        report.problems.push(m);
+    }
+    Ok(report)
 }
 
 /// Options of `run`.

@@ -63,6 +63,17 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
                 )))
             }
         }
+        Some(Command::Robot(r)) => {
+            let rep = cli::robot(&r)?;
+            say(&rep.text);
+            for p in &rep.problems {
+                warn_line(&format!("problem: {p}"));
+            }
+            Ok(match rep.problems.len() {
+                0 => ExitCode::SUCCESS,
+                _ => ExitCode::from(2),
+            })
+        }
         None => run(&args.run),
     }
 }

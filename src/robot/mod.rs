@@ -1,8 +1,9 @@
 //! The robot as kinematics: URDF reading and value checks, the kinematic model with its collision shapes,
-//! and inverse kinematics.
+//! inverse kinematics, and the readable inspection of a loaded robot.
 
 pub mod gripper;
 pub mod ik;
+pub mod inspect;
 pub mod model;
 pub mod urdf;
 pub mod urdf_values;

@@ -506,7 +506,7 @@ impl RobotModel {
 }
 
 /// Whether any shape of link `a` at `pa` is closer than `margin` to one of link `b` at `pb`.
-fn shapes_closer(
+pub(super) fn shapes_closer(
     a: &LinkModel,
     pa: &Isometry3<f64>,
     b: &LinkModel,
@@ -794,6 +794,13 @@ fn check_home(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Res
         }
     }
     Ok(())
+}
+
+/// Whether `e` is the loader's "home outside the joint limits" error (from the check in
+/// [`RobotModel::from_urdf`]), which `grasp-harness robot` reports as a problem.
+pub fn is_home_outside_limits(e: &crate::error::HarnessError) -> bool {
+    matches!(e, crate::error::HarnessError::Urdf { message, .. }
+        if message.starts_with("robot.home[") && message.contains(" is outside joint `"))
 }
 
 /// Every arm joint has a finite effort limit > 0 (the physics motor's max force).
