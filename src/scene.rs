@@ -100,7 +100,7 @@ impl LoadedScene {
 
     /// The `robot.package_paths`, each resolved against the scene file's folder.
     pub fn package_paths(&self) -> Vec<PathBuf> {
-        let dir = self.path.parent().unwrap_or_else(|| Path::new("."));
+        let dir = self.dir();
         self.scene
             .robot
             .package_paths

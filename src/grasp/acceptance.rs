@@ -208,30 +208,6 @@ impl<'a> Checker<'a> {
         }
         None
     }
-
-    /// The self-collision pairs closer than the margin at `q` (diagnostics and tests).
-    pub fn self_contacts(&self, q: &[f64], finger: f64) -> Vec<(String, String)> {
-        let lp = self.robot.link_poses(q, finger);
-        let links = &self.robot.links;
-        let mut out = Vec::new();
-        for &(a, b) in &self.robot.self_pairs {
-            let hit = links[a].shapes.iter().any(|(la, sa)| {
-                links[b].shapes.iter().any(|(lb, sb)| {
-                    near(
-                        &(to_pose(&lp[a]) * *la),
-                        sa,
-                        &(to_pose(&lp[b]) * *lb),
-                        sb,
-                        self.margin,
-                    )
-                })
-            });
-            if hit {
-                out.push((links[a].name.clone(), links[b].name.clone()));
-            }
-        }
-        out
-    }
 }
 
 #[cfg(test)]

@@ -297,7 +297,7 @@ impl RobotModel {
         for (n, &o) in order.iter().enumerate() {
             model_of[o] = n;
         }
-        let drives = drives(&urdf, &index, cfg, &mimics);
+        let drives = drives(&index, cfg, &mimics);
         let links = build_links(
             &urdf,
             &index,
@@ -498,27 +498,13 @@ impl RobotModel {
 
     /// Whether link `l` is `ancestor` or hangs below it.
     pub fn is_below(&self, l: usize, ancestor: usize) -> bool {
-        let mut at = Some(l);
-        while let Some(i) = at {
-            if i == ancestor {
-                return true;
-            }
-            at = self.links[i].parent;
-        }
-        false
+        to_root(&self.links, l).any(|i| i == ancestor)
     }
 
     /// Whether the tree path between links `a` and `b` passes an arm joint.
     fn arm_joint_between(&self, a: usize, b: usize) -> bool {
-        let up = |mut l: usize| {
-            let mut path = vec![l];
-            while let Some(p) = self.links[l].parent {
-                path.push(p);
-                l = p;
-            }
-            path
-        };
-        let (pa, pb) = (up(a), up(b));
+        let pa: Vec<usize> = to_root(&self.links, a).collect();
+        let pb: Vec<usize> = to_root(&self.links, b).collect();
         let common = pa.iter().find(|l| pb.contains(l)).copied();
         let below = |path: &[usize]| {
             path.iter()
@@ -527,6 +513,11 @@ impl RobotModel {
         };
         below(&pa) || below(&pb)
     }
+}
+
+/// Link `l`, its parent, and so on up to the root.
+fn to_root(links: &[LinkModel], l: usize) -> impl Iterator<Item = usize> + '_ {
+    std::iter::successors(Some(l), move |&i| links[i].parent)
 }
 
 /// Whether any shape of link `a` at `pa` is closer than `margin` to one of link `b` at `pb`.
@@ -699,12 +690,7 @@ fn build_links(
 
 /// What drives each URDF joint (by index): an arm joint, the gripper (its drive or a mimic
 /// follower of it), or nothing. Arm joints come first; names were checked to exist.
-fn drives(
-    urdf: &urdf_rs::Robot,
-    index: &UrdfIndex,
-    cfg: &RobotConfig,
-    mimics: &[Option<Mimic>],
-) -> Vec<Drive> {
+fn drives(index: &UrdfIndex, cfg: &RobotConfig, mimics: &[Option<Mimic>]) -> Vec<Drive> {
     let mut out: Vec<Drive> = mimics
         .iter()
         .map(|m| m.map_or(Drive::None, Drive::Gripper))
@@ -712,7 +698,6 @@ fn drives(
     for (i, name) in cfg.arm_joints.iter().enumerate() {
         out[index.joint(name).expect("checked names")] = Drive::Arm(i);
     }
-    debug_assert_eq!(out.len(), urdf.joints.len());
     out
 }
 
@@ -751,10 +736,7 @@ fn tcp_chain(
     path: &Path,
     cfg: &RobotConfig,
 ) -> Result<Vec<usize>> {
-    let mut chain = vec![tcp_link];
-    while let Some(p) = links[*chain.last().expect("non-empty")].parent {
-        chain.push(p);
-    }
+    let mut chain: Vec<usize> = to_root(links, tcp_link).collect();
     chain.reverse();
     let mut on_chain = vec![false; cfg.arm_joints.len()];
     for &l in &chain {
@@ -905,13 +887,7 @@ fn check_gripper(
                 format!("gripper.pad_links: link `{name}` has no collision geometry"),
             ));
         }
-        let mut l = Some(p);
-        let mut moves = false;
-        while let Some(i) = l {
-            moves |= matches!(links[i].drive, Drive::Gripper(_));
-            l = links[i].parent;
-        }
-        if !moves {
+        if !to_root(links, p).any(|i| matches!(links[i].drive, Drive::Gripper(_))) {
             return Err(urdf_err(
                 path,
                 format!(

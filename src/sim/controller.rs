@@ -150,9 +150,8 @@ pub fn apply(world: &mut PhysicsWorld, arm: &ArmHandles, r: &JointRef, finger: (
             m.target_vel = r.qd[k] as f32;
         }
     }
-    for (k, &l) in arm.gripper_links.iter().enumerate() {
-        if let Some(link) = mb.link_mut(l) {
-            let g = &arm.gripper[k];
+    for g in &arm.gripper {
+        if let Some(link) = mb.link_mut(g.link) {
             let m = &mut link.joint.data.motors[g.axis as usize];
             m.target_pos = g.mimic.value(finger.0) as f32;
             m.target_vel = (g.mimic.multiplier * finger.1) as f32;

@@ -134,10 +134,9 @@ fn read_state(tw: &TrialWorld, arm: &PreparedArm, out: &mut Readout) {
                     .map_or(f64::NAN, |x| x.joint.coords()[tw.arm.arm_axes[k]] as f64),
             );
         }
-        let gripper = tw.arm.gripper.iter().zip(&tw.arm.gripper_links);
-        for (k, (g, &l)) in gripper.take(2).enumerate() {
+        for (k, g) in tw.arm.gripper.iter().take(2).enumerate() {
             out.fingers[k] = mb
-                .link(l)
+                .link(g.link)
                 .map_or(f64::NAN, |x| x.joint.coords()[g.coord] as f64);
         }
     }
@@ -452,7 +451,7 @@ impl<'a> TrialRun<'a> {
     fn contacts(&self) -> u8 {
         contact::fingers_in_contact(
             &self.tw.world,
-            &self.tw.arm.finger_colliders,
+            &self.tw.arm.pad_colliders,
             self.tw.cylinder_collider,
             self.thr.contact_distance,
         )
@@ -525,7 +524,7 @@ impl<'a> TrialRun<'a> {
             GapRule::Linear { zero_width } => {
                 zero_width + (self.st.fingers[0] + self.st.fingers[1])
             }
-            GapRule::Measured => contact::pad_gap(&self.tw.world, &self.tw.arm.finger_colliders),
+            GapRule::Measured => contact::pad_gap(&self.tw.world, &self.tw.arm.pad_colliders),
         });
         if n == 2 && dz >= self.thr.lift_min {
             Outcome::Success

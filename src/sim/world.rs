@@ -34,27 +34,37 @@ pub struct ArmHandles {
     pub arm_axes: Vec<usize>,
     /// Motor axis of each arm joint.
     pub arm_motor_axes: Vec<JointAxis>,
-    /// Multibody link ids of the gripper joints (drive first, then its followers).
-    pub gripper_links: Vec<usize>,
-    /// How each gripper joint is driven, in the same order.
+    /// The gripper joints (drive first, then its followers).
     pub gripper: Vec<GripperAxis>,
     /// The rigid body whose pose times the prepared TCP offset is the TCP.
     pub tcp_body: RigidBodyHandle,
     /// Colliders of each pad link.
-    pub finger_colliders: [Vec<ColliderHandle>; 2],
+    pub pad_colliders: [Vec<ColliderHandle>; 2],
     /// Every arm rigid body, in link order (for runaway checks).
     pub bodies: Vec<RigidBodyHandle>,
 }
 
-/// How one gripper joint moves in the multibody.
+/// One gripper joint in the multibody.
 #[derive(Clone, Copy, Debug)]
 pub struct GripperAxis {
+    /// Multibody link id of the joint.
+    pub link: usize,
     /// Its motor axis (LinX for prismatic, AngX for revolute).
     pub axis: JointAxis,
     /// Index of its coordinate in the link's joint coordinates (0 prismatic, 3 revolute).
     pub coord: usize,
     /// How it follows the drive.
     pub mimic: Mimic,
+}
+
+/// The motor axis of a one-DoF joint and the index of its coordinate in the link's joint
+/// coordinates: (LinX, 0) for a prismatic joint, (AngX, 3) for a revolute one.
+fn axis_of(prismatic: bool) -> (JointAxis, usize) {
+    if prismatic {
+        (JointAxis::LinX, 0)
+    } else {
+        (JointAxis::AngX, 3)
+    }
 }
 
 /// One trial's world and the handles the controller and checks need.
@@ -322,7 +332,7 @@ fn arm_handles(
             .map(|(_, id)| id)
             .expect("joint in multibody")
     };
-    let finger_colliders = |k: usize| {
+    let pad_colliders = |k: usize| {
         handles.links[arm.pad_link_ids[k]]
             .colliders
             .iter()
@@ -332,32 +342,23 @@ fn arm_handles(
     ArmHandles {
         multibody: joint_handle(arm.arm_joint_ids[0]),
         arm_links: arm.arm_joint_ids.iter().map(|&j| link_of(j)).collect(),
-        arm_axes: arm
-            .arm_prismatic
-            .iter()
-            .map(|&p| if p { 0 } else { 3 })
-            .collect(),
-        arm_motor_axes: arm
-            .arm_prismatic
-            .iter()
-            .map(|&p| if p { JointAxis::LinX } else { JointAxis::AngX })
-            .collect(),
-        gripper_links: arm.gripper_joints.iter().map(|g| link_of(g.id)).collect(),
+        arm_axes: arm.arm_prismatic.iter().map(|&p| axis_of(p).1).collect(),
+        arm_motor_axes: arm.arm_prismatic.iter().map(|&p| axis_of(p).0).collect(),
         gripper: arm
             .gripper_joints
             .iter()
-            .map(|g| GripperAxis {
-                axis: if g.prismatic {
-                    JointAxis::LinX
-                } else {
-                    JointAxis::AngX
-                },
-                coord: if g.prismatic { 0 } else { 3 },
-                mimic: g.mimic,
+            .map(|g| {
+                let (axis, coord) = axis_of(g.prismatic);
+                GripperAxis {
+                    link: link_of(g.id),
+                    axis,
+                    coord,
+                    mimic: g.mimic,
+                }
             })
             .collect(),
         tcp_body: handles.links[arm.tcp_link_id].body,
-        finger_colliders: [finger_colliders(0), finger_colliders(1)],
+        pad_colliders: [pad_colliders(0), pad_colliders(1)],
         bodies: handles.links.iter().map(|l| l.body).collect(),
     }
 }
@@ -378,8 +379,8 @@ fn place_home(
         let a = mb.link(l).expect("arm link").assembly_id();
         disp[a] = home[k] as f32;
     }
-    for (g, &l) in h.gripper.iter().zip(&h.gripper_links) {
-        let a = mb.link(l).expect("gripper link").assembly_id();
+    for g in &h.gripper {
+        let a = mb.link(g.link).expect("gripper link").assembly_id();
         disp[a] = g.mimic.value(open) as f32;
     }
     mb.apply_displacements(&disp);
@@ -391,14 +392,14 @@ fn place_home(
 /// Every follower holds its URDF mimic relation to the drive (ignored by the loader) as a
 /// multibody DoF coupling: q_follower = multiplier · q_drive + offset.
 fn couple_followers(mb: &mut Multibody, h: &ArmHandles) {
-    let drive = mb.link(h.gripper_links[0]).expect("drive").link_id();
     let d = h.gripper[0];
-    for (g, &l) in h.gripper.iter().zip(&h.gripper_links).skip(1) {
+    let drive = mb.link(d.link).expect("drive").link_id();
+    for g in &h.gripper[1..] {
         let coupling = MultibodyDofCoupling {
             link1: drive,
             dof1: 0,
             axis1: d.coord,
-            link2: mb.link(l).expect("follower").link_id(),
+            link2: mb.link(g.link).expect("follower").link_id(),
             dof2: 0,
             axis2: g.coord,
             coeff: g.mimic.multiplier as f32,
@@ -432,11 +433,11 @@ fn set_motors(
     }
     // The drive always has a motor; followers have one unless only couplings drive them.
     let followers = phys.gripper_followers.motors();
-    for (k, (g, &l)) in h.gripper.iter().zip(&h.gripper_links).enumerate() {
+    for (k, g) in h.gripper.iter().enumerate() {
         if k > 0 && !followers {
             continue;
         }
-        let data = &mut mb.link_mut(l).expect("gripper link").joint.data;
+        let data = &mut mb.link_mut(g.link).expect("gripper link").joint.data;
         data.set_motor_model(g.axis, MotorModel::AccelerationBased);
         data.set_motor(
             g.axis,
