@@ -16,6 +16,7 @@ use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
 use crate::robot::model::{RobotConfig, RobotFiles};
 use crate::sim::motion::MotionConfig;
+use crate::sim::robust::RobustConfig;
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::Thresholds;
 
@@ -47,6 +48,9 @@ pub struct Scene {
     pub acceptance: AcceptanceConfig,
     /// Motion phases.
     pub motion: MotionConfig,
+    /// Tugs after the hold (optional; off by default).
+    #[serde(default)]
+    pub robustness: RobustConfig,
     /// Outcome thresholds.
     pub outcome: OutcomeConfig,
     /// Physics of dynamic trials.
@@ -288,6 +292,7 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.acceptance.validate()?;
 
     s.motion.validate()?;
+    s.robustness.validate()?;
     s.outcome.validate()?;
     check_step_count(&s.motion, &s.physics)?;
     s.physics.validate().map_err(|m| {

@@ -215,6 +215,7 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
         let plan = grasp_harness::sim::motion::plan(
             &ctx.robot,
             &ctx.scene.motion,
+            &ctx.scene.robustness,
             &ctx.scene.ik,
             cand,
             &cyl,

@@ -231,6 +231,9 @@ columns! {
     reach_rot_err => dynamic.reach_rot_err,
     finger_gap_after_hold => dynamic.finger_gap_after_hold,
     unstable_reason => unstable_reason,
+    robust_slip_mm => dynamic.robust_slip_mm,
+    robust_held => dynamic.robust_held,
+    robust_max_accel => dynamic.robust_max_accel,
 }
 
 // Columns seen while reading a row are tracked in a u64.
@@ -337,8 +340,9 @@ impl<'de> Deserialize<'de> for TrialRecord {
 mod tests {
     use super::*;
 
-    /// The header of `trials.csv` before the dynamic columns moved into [`DynamicColumns`].
-    const HEADER: &str = "trial,seed,cyl_x,cyl_y,cyl_z,axis_x,axis_y,axis_z,radius,height,mass,candidate,candidate_kind,theta,standoff,candidates_tried,reject_ik,reject_limits,reject_table,reject_cylinder,reject_self,ik_iterations,ik_pos_err,ik_rot_err,reach_err,cyl_shift_before_close,cyl_tilt_before_close,contacts_after_close,contacts_after_hold,lift_dz,outcome,sim_steps,reach_rot_err,finger_gap_after_hold,unstable_reason\n";
+    /// The header of `trials.csv`: the columns before the dynamic ones moved into
+    /// [`DynamicColumns`], in the same order, then the robustness columns.
+    const HEADER: &str = "trial,seed,cyl_x,cyl_y,cyl_z,axis_x,axis_y,axis_z,radius,height,mass,candidate,candidate_kind,theta,standoff,candidates_tried,reject_ik,reject_limits,reject_table,reject_cylinder,reject_self,ik_iterations,ik_pos_err,ik_rot_err,reach_err,cyl_shift_before_close,cyl_tilt_before_close,contacts_after_close,contacts_after_hold,lift_dz,outcome,sim_steps,reach_rot_err,finger_gap_after_hold,unstable_reason,robust_slip_mm,robust_held,robust_max_accel\n";
 
     fn simulated() -> TrialRecord {
         let mut r = blank();
@@ -361,6 +365,9 @@ mod tests {
             lift_dz: Some(-0.0),
             finger_gap_after_hold: Some(0.046_000_000_000_000_1),
             sim_steps: Some(1234),
+            robust_slip_mm: Some(0.25),
+            robust_held: Some(false),
+            robust_max_accel: Some(10.0),
         };
         r.unstable_reason = Some("step 3 (close): cylinder: speed 21.000 m/s > 20, \"x\"".into());
         r

@@ -422,6 +422,8 @@ fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
         candidate_histogram: Default::default(),
         rejections: Default::default(),
         unstable_reasons: Default::default(),
+        robust_tested: 0,
+        robust_held: 0,
         overrides: cfg.scene.overrides.clone(),
         threads: cfg.threads,
         wall_seconds: 0.0,

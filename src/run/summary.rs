@@ -69,6 +69,16 @@ pub struct Tally {
     /// Unstable reasons → trials (first word of the reason).
     #[serde(default)]
     pub unstable_reasons: BTreeMap<String, u64>,
+    /// Successes whose grasp was tugged (`[robustness]` on, a tug planned).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robust_tested: u64,
+    /// ... and still held after every tug: the robust successes.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robust_held: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 impl Tally {
@@ -105,6 +115,10 @@ impl Tally {
         ] {
             *self.rejections.entry(name.to_string()).or_default() += n as u64;
         }
+        if let Some(held) = r.dynamic.robust_held {
+            self.robust_tested += 1;
+            self.robust_held += held as u64;
+        }
         if let Some(reason) = &r.unstable_reason {
             *self
                 .unstable_reasons
@@ -128,6 +142,8 @@ impl Tally {
         for (k, v) in &other.unstable_reasons {
             *self.unstable_reasons.entry(k.clone()).or_default() += v;
         }
+        self.robust_tested += other.robust_tested;
+        self.robust_held += other.robust_held;
     }
 
     /// Successful trials.
@@ -171,6 +187,12 @@ pub struct Summary {
     pub rejections: BTreeMap<String, u64>,
     /// Unstable reason → count.
     pub unstable_reasons: BTreeMap<String, u64>,
+    /// Successes that were tugged (`[robustness]` on); absent when none.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robust_tested: u64,
+    /// Tugged successes still held after every tug: the robust successes.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robust_held: u64,
     /// `--set` overrides applied.
     pub overrides: Vec<String>,
     /// Threads used (not part of the result).
@@ -196,6 +218,8 @@ impl Summary {
         self.candidate_histogram = t.candidate_histogram.clone();
         self.rejections = t.rejections.clone();
         self.unstable_reasons = t.unstable_reasons.clone();
+        self.robust_tested = t.robust_tested;
+        self.robust_held = t.robust_held;
     }
 
     /// Sets the wall-clock seconds and the rate of `trials_run` trials over them (0 when no
@@ -217,6 +241,8 @@ impl Summary {
             candidate_histogram: self.candidate_histogram.clone(),
             rejections: self.rejections.clone(),
             unstable_reasons: self.unstable_reasons.clone(),
+            robust_tested: self.robust_tested,
+            robust_held: self.robust_held,
         }
     }
 
@@ -247,6 +273,20 @@ impl Summary {
             pct(self.wilson95[1]),
             if self.complete { "" } else { "  [INCOMPLETE]" }
         ));
+        if self.robust_tested > 0 {
+            let w = wilson(self.robust_held, self.trials, Z95);
+            let rate = self.robust_held as f64 / self.trials.max(1) as f64;
+            s.push_str(&format!(
+                "robust success: {} / {} = {}  (95% Wilson interval {} – {}); {} of {} tugged successes still held\n",
+                self.robust_held,
+                self.trials,
+                pct(rate),
+                pct(w[0]),
+                pct(w[1]),
+                self.robust_held,
+                self.robust_tested
+            ));
+        }
         s.push_str("outcomes:\n");
         for o in Outcome::ALL {
             let n = self.outcomes.get(o.as_str()).copied().unwrap_or(0);

@@ -106,7 +106,17 @@ impl DynamicsContext {
         trace: Option<&mut dyn FnMut(&StepSample)>,
         stop: Stop,
     ) -> Result<DynamicResult, Stopped> {
-        let plan = motion::plan(robot, &scene.motion, &scene.ik, cand, cyl, pre, grasp, stop)?;
+        let plan = motion::plan(
+            robot,
+            &scene.motion,
+            &scene.robustness,
+            &scene.ik,
+            cand,
+            cyl,
+            pre,
+            grasp,
+            stop,
+        )?;
         let res = simulate(
             &self.arm,
             cyl,

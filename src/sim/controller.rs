@@ -20,6 +20,8 @@ pub enum Phase {
     Lift,
     /// Stay at the last lift waypoint.
     Hold,
+    /// The robustness tugs after a successful hold: out and back along each direction.
+    Robust,
 }
 
 impl Phase {
@@ -31,17 +33,19 @@ impl Phase {
             Phase::Close => "close",
             Phase::Lift => "lift",
             Phase::Hold => "hold",
+            Phase::Robust => "robust",
         }
     }
 
-    /// The duration of this phase.
-    pub fn duration(self, dur: &MotionConfig) -> f64 {
+    /// The duration of this phase (the tugs' from the plan).
+    pub fn duration(self, dur: &MotionConfig, plan: &MotionPlan) -> f64 {
         match self {
             Phase::Pregrasp => dur.pregrasp,
             Phase::Approach => dur.approach,
             Phase::Close => dur.close,
             Phase::Lift => dur.lift,
             Phase::Hold => dur.hold,
+            Phase::Robust => 2.0 * plan.robust.move_time * plan.robust.tugs.len() as f64,
         }
     }
 }
@@ -113,6 +117,33 @@ impl<'a> Controller<'a> {
             Phase::Close => waypoints(&p.approach[p.approach.len() - 1..], 0.0, 1.0, out),
             Phase::Lift => waypoints(&p.lift, t, self.dur.lift, out),
             Phase::Hold => waypoints(&p.lift[p.lift.len() - 1..], 0.0, 1.0, out),
+            Phase::Robust => self.tug(t, out),
+        }
+    }
+
+    /// Index of the tug running at robust-phase time `t` (past the end: the last).
+    pub fn tug_index(&self, t: f64) -> usize {
+        let r = &self.plan.robust;
+        ((t / (2.0 * r.move_time)) as usize).min(r.tugs.len().saturating_sub(1))
+    }
+
+    /// The tug at robust-phase time `t`: minimum-jerk out to its far end, then back to the
+    /// lifted configuration; after the last tug, hold there.
+    fn tug(&self, t: f64, out: &mut JointRef) {
+        let (r, lifted) = (&self.plan.robust, &self.plan.lift[self.plan.lift.len() - 1]);
+        let k = self.tug_index(t);
+        let local = t - 2.0 * r.move_time * k as f64;
+        let far = &r.tugs[k].out;
+        if local < r.move_time {
+            min_jerk_move(lifted, far, local, r.move_time, out);
+        } else {
+            min_jerk_move(
+                far,
+                lifted,
+                (local - r.move_time).min(r.move_time),
+                r.move_time,
+                out,
+            );
         }
     }
 
@@ -132,7 +163,7 @@ impl<'a> Controller<'a> {
                     (closed, 0.0)
                 }
             }
-            Phase::Lift | Phase::Hold => (closed, 0.0),
+            Phase::Lift | Phase::Hold | Phase::Robust => (closed, 0.0),
         }
     }
 }

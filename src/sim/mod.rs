@@ -6,6 +6,7 @@ pub mod arm;
 pub mod contact;
 pub mod controller;
 pub mod motion;
+pub mod robust;
 pub mod settings;
 pub mod simulate;
 pub mod world;

@@ -8,6 +8,7 @@ use crate::grasp::sampling::Cylinder;
 use crate::grasp::seed::GraspCandidate;
 use crate::robot::ik::{self, IkParams, IkSolution};
 use crate::robot::model::RobotModel;
+use crate::sim::robust::{plan_tugs, RobustConfig, Tug};
 use crate::stop::{Stop, Stopped};
 use crate::validate::{at_most, non_negative, positive};
 
@@ -76,6 +77,19 @@ pub struct MotionPlan {
     pub lift: Vec<Vec<f64>>,
     /// The pre-grasp TCP pose, target of the reach check.
     pub pregrasp_tcp: Isometry3<f64>,
+    /// The robustness tugs after the hold (none when `[robustness]` is off).
+    pub robust: RobustPlan,
+}
+
+/// The tugs of a trial with the timing and loss rule they are run with.
+#[derive(Clone, Debug, Default)]
+pub struct RobustPlan {
+    /// The tugs, in order.
+    pub tugs: Vec<Tug>,
+    /// Duration of each half of a tug, s.
+    pub move_time: f64,
+    /// Slip (m) at which the cylinder counts as lost.
+    pub slip_limit: f64,
 }
 
 /// Minimum-jerk time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and ds/dτ, τ clamped to [0, 1]
@@ -160,12 +174,13 @@ pub fn line_waypoints(
 }
 
 /// The motion plan of an accepted candidate: home → pre-grasp → straight approach to the
-/// grasp → straight lift by `motion.lift_height` in world z. `Err(Stopped)` once `stop`
-/// is requested.
+/// grasp → straight lift by `motion.lift_height` in world z → the `robust` tugs, if on.
+/// `Err(Stopped)` once `stop` is requested.
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
     robot: &RobotModel,
     motion: &MotionConfig,
+    robust: &RobustConfig,
     ik: &IkParams,
     cand: &GraspCandidate,
     cyl: &Cylinder,
@@ -196,7 +211,18 @@ pub fn plan(
         None,
         stop,
     )?;
+    let lifted_q = lift.last().expect("a waypoint");
+    let tugs = if cyl.held {
+        Vec::new()
+    } else {
+        plan_tugs(robot, robust, ik, &lift_tcp, lifted_q, stop)?
+    };
     Ok(MotionPlan {
+        robust: RobustPlan {
+            tugs,
+            move_time: robust.move_time,
+            slip_limit: robust.slip_limit,
+        },
         home: robot.home.clone(),
         gripper_open: robot.gripper.open,
         gripper_closed: robot.gripper.closed,

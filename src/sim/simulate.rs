@@ -82,6 +82,13 @@ pub struct DynamicColumns {
     pub finger_gap_after_hold: Option<f64>,
     /// Physics steps simulated (`None` only for trials that were not simulated).
     pub sim_steps: Option<u64>,
+    /// Largest slip of the cylinder in the gripper during the robustness tugs (mm; `None`
+    /// unless the hold succeeded with `[robustness]` enabled).
+    pub robust_slip_mm: Option<f64>,
+    /// Whether the cylinder was still held after every tug.
+    pub robust_held: Option<bool>,
+    /// Largest peak acceleration (m/s²) whose tugs, and all before them, held (0: none).
+    pub robust_max_accel: Option<f64>,
 }
 
 /// The result of one dynamic trial: the outcome, why it was unstable, and the measures.
@@ -302,6 +309,26 @@ pub fn simulate(
     })
 }
 
+/// What the robustness tugs have done so far.
+#[derive(Default)]
+struct TugTrack {
+    /// The cylinder's position in the TCP frame when the tugs began.
+    start: Vector3<f64>,
+    /// Largest slip from `start` so far (m).
+    slip: f64,
+    /// The cylinder was lost (slipped past the limit, or a pad let go after a tug).
+    lost: bool,
+    /// Largest peak acceleration of a held tug before any loss (m/s²).
+    max_accel: f64,
+}
+
+/// The cylinder's position in the TCP frame.
+fn cylinder_in_tcp(tw: &TrialWorld, arm: &PreparedArm) -> Vector3<f64> {
+    let tcp = pose_to_iso(tw.world.bodies[tw.arm.tcp_body].position()) * arm.tcp_local;
+    let cyl = vec_to_na(tw.world.bodies[tw.cylinder].translation());
+    tcp.inverse_transform_point(&cyl.into()).coords
+}
+
 /// The state of one trial while it is simulated.
 struct TrialRun<'a> {
     arm: &'a PreparedArm,
@@ -321,6 +348,8 @@ struct TrialRun<'a> {
     /// Steps simulated so far.
     step: u64,
     cols: DynamicColumns,
+    /// The robustness tugs' bookkeeping.
+    tugs: TugTrack,
     /// Checked every step.
     stop: Stop<'a>,
 }
@@ -358,6 +387,7 @@ impl<'a> TrialRun<'a> {
             r: JointRef::default(),
             step: 0,
             cols: DynamicColumns::default(),
+            tugs: TugTrack::default(),
             stop,
         }
     }
@@ -375,10 +405,52 @@ impl<'a> TrialRun<'a> {
                 Err(Halt::Stopped) => return Err(Stopped),
             }
             if let Some(outcome) = self.judge(phase) {
+                if outcome == Outcome::Success && phase == Phase::Hold {
+                    self.robustness(trace)?;
+                }
                 return Ok((outcome, None));
             }
         }
         Ok((Outcome::Success, None))
+    }
+
+    /// The tugs after a successful hold, when the plan has any: the outcome stays the
+    /// hold's; the robust_* columns say what the tugs did.
+    fn robustness(
+        &mut self,
+        trace: &mut Option<&mut dyn FnMut(&StepSample)>,
+    ) -> Result<(), Stopped> {
+        if self.plan.robust.tugs.is_empty() {
+            return Ok(());
+        }
+        self.tugs.start = cylinder_in_tcp(&self.tw, self.arm);
+        match self.run_phase(Phase::Robust, trace) {
+            Ok(()) => {}
+            Err(Halt::Stopped) => return Err(Stopped),
+            // A runaway while tugging: the grasp did not survive, the hold's outcome stands.
+            Err(Halt::Ended(_)) => self.tugs.lost = true,
+        }
+        self.cols.robust_slip_mm = Some(self.tugs.slip * 1000.0);
+        self.cols.robust_held = Some(!self.tugs.lost);
+        self.cols.robust_max_accel = Some(self.tugs.max_accel);
+        Ok(())
+    }
+
+    /// Slip and loss during tug step `k` of `n`; true once the cylinder is lost (the phase
+    /// ends early: nothing later can change the columns).
+    fn track_tug(&mut self, k: u64, n: u64) -> bool {
+        let r = &self.plan.robust;
+        let slip = (cylinder_in_tcp(&self.tw, self.arm) - self.tugs.start).norm();
+        self.tugs.slip = self.tugs.slip.max(slip);
+        let dt = self.phys.dt;
+        let tug = self.ctl.tug_index(k as f64 * dt);
+        let tug_ends = k + 1 == n || self.ctl.tug_index((k + 1) as f64 * dt) != tug;
+        if slip > r.slip_limit || (tug_ends && self.contacts() < 2) {
+            self.tugs.lost = true;
+        } else if tug_ends {
+            self.tugs.max_accel = self.tugs.max_accel.max(r.tugs[tug].accel);
+        }
+        self.tugs.lost
     }
 
     /// The steps of one phase, with the per-step runaway and knock checks.
@@ -387,7 +459,7 @@ impl<'a> TrialRun<'a> {
         phase: Phase,
         trace: &mut Option<&mut dyn FnMut(&StepSample)>,
     ) -> Result<(), Halt> {
-        let n = steps_of(phase.duration(self.dur), self.phys.dt);
+        let n = steps_of(phase.duration(self.dur, self.plan), self.phys.dt);
         for k in 0..n {
             if self.stop.requested() {
                 return Err(Halt::Stopped);
@@ -404,6 +476,9 @@ impl<'a> TrialRun<'a> {
             }
             if let Some(f) = trace.as_deref_mut() {
                 self.emit(phase, f);
+            }
+            if phase == Phase::Robust && self.track_tug(k, n) {
+                break;
             }
         }
         Ok(())
@@ -497,7 +572,7 @@ impl<'a> TrialRun<'a> {
                     None
                 }
             }
-            Phase::Lift => None,
+            Phase::Lift | Phase::Robust => None,
             Phase::Hold => Some(self.judge_hold()),
         }
     }

@@ -567,6 +567,8 @@ mod tests {
             candidate_histogram: Default::default(),
             rejections: Default::default(),
             unstable_reasons: Default::default(),
+            robust_tested: 0,
+            robust_held: 0,
             overrides: e.overrides.clone(),
             threads: 2,
             wall_seconds: 1.0,

@@ -298,15 +298,27 @@ fn overrides_cell(a: &Analysed, r: usize) -> String {
 fn rate_cell(a: &Analysed, r: usize) -> String {
     let d = &a.data[r];
     let k = d.tally.successes();
-    let w = wilson(k, d.rows, Z95);
-    format!(
-        "<b>{}</b> ({} / {}), Wilson 95% interval {} – {}",
-        pct(k as f64 / d.rows as f64),
-        count(k),
-        count(d.rows),
-        pct(w[0]),
-        pct(w[1])
-    )
+    let rate = |k: u64| {
+        let w = wilson(k, d.rows, Z95);
+        format!(
+            "<b>{}</b> ({} / {}), Wilson 95% interval {} – {}",
+            pct(k as f64 / d.rows as f64),
+            count(k),
+            count(d.rows),
+            pct(w[0]),
+            pct(w[1])
+        )
+    };
+    let mut s = rate(k);
+    if d.tally.robust_tested > 0 {
+        s.push_str(&format!(
+            "<br/>robust (held through every tug): {}; {} of {} tugged successes",
+            rate(d.tally.robust_held),
+            count(d.tally.robust_held),
+            count(d.tally.robust_tested)
+        ));
+    }
+    s
 }
 
 fn status_cell(a: &Analysed, r: usize) -> String {

@@ -1,0 +1,194 @@
+//! Robustness after the hold (the scene's `[robustness]` section): the gripper holds the
+//! lifted cylinder while the arm tugs it along several directions with known peak
+//! accelerations, the way GraspDataGen tugs in several directions. Each tug is a
+//! minimum-jerk move out by a distance D and back, both of duration T; its peak TCP
+//! acceleration is a = (10/√3) · D / T² (the maximum of the minimum-jerk profile's second
+//! derivative, 10/√3 ≈ 5.774 at τ = (3 − √3)/6), so D = a · T² · √3 / 10.
+
+use nalgebra::{Isometry3, Translation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::robot::ik::{self, IkParams};
+use crate::robot::model::RobotModel;
+use crate::stop::{Stop, Stopped};
+use crate::validate::{finite, positive};
+
+/// Peak acceleration of a minimum-jerk move over distance 1 in time 1: 10/√3.
+pub const MIN_JERK_PEAK_ACCEL: f64 = 5.773_502_691_896_258;
+
+/// The scene's `[robustness]` section; off unless `enabled`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustConfig {
+    /// Whether successful holds are tugged (false: the trial ends at the hold, as SPEC §2.5).
+    pub enabled: bool,
+    /// Tug directions in the world frame (normalised; need not be unit length).
+    pub directions: Vec<[f64; 3]>,
+    /// Peak TCP accelerations, m/s², tried in this order, each in every direction: the
+    /// largest one whose tugs all hold is the trial's `robust_max_accel`.
+    pub accelerations: Vec<f64>,
+    /// Duration of each half of a tug (out, then back), s.
+    pub move_time: f64,
+    /// The cylinder is lost when it has slipped this far in the gripper (m) or a pad has let
+    /// go at the end of a tug.
+    pub slip_limit: f64,
+}
+
+impl Default for RobustConfig {
+    fn default() -> Self {
+        RobustConfig {
+            enabled: false,
+            directions: vec![
+                [0.0, 0.0, 1.0],
+                [1.0, 0.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, -1.0, 0.0],
+            ],
+            accelerations: vec![5.0, 10.0, 20.0],
+            move_time: 0.25,
+            slip_limit: 0.01,
+        }
+    }
+}
+
+/// Most tugs (directions × accelerations) one trial may make.
+pub const MAX_TUGS: usize = 100;
+
+impl RobustConfig {
+    /// Checks the section; messages name `robustness.*`.
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.enabled {
+            return Ok(());
+        }
+        positive("robustness.move_time", self.move_time)?;
+        positive("robustness.slip_limit", self.slip_limit)?;
+        let n = self.directions.len() * self.accelerations.len();
+        if n == 0 || n > MAX_TUGS {
+            return Err(format!(
+                "robustness.directions, robustness.accelerations: {n} tugs; expected 1..={MAX_TUGS}"
+            ));
+        }
+        for (i, d) in self.directions.iter().enumerate() {
+            for v in d {
+                finite(&format!("robustness.directions[{i}]"), *v)?;
+            }
+            if Vector3::from(*d).norm() < 1e-9 {
+                return Err(format!("robustness.directions[{i}]: a zero vector"));
+            }
+        }
+        for (i, a) in self.accelerations.iter().enumerate() {
+            positive(&format!("robustness.accelerations[{i}]"), *a)?;
+        }
+        Ok(())
+    }
+
+    /// Tug distance for peak acceleration `a`: D = a · T² / (10/√3).
+    pub fn distance(&self, a: f64) -> f64 {
+        a * self.move_time * self.move_time / MIN_JERK_PEAK_ACCEL
+    }
+
+    /// Total duration of `n` tugs, s.
+    pub fn duration(&self, n: usize) -> f64 {
+        2.0 * self.move_time * n as f64
+    }
+}
+
+/// One planned tug: its peak acceleration, direction and the arm configuration at its far
+/// end (the move starts and ends at the lifted configuration).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tug {
+    /// Peak TCP acceleration, m/s².
+    pub accel: f64,
+    /// Unit direction in the world frame.
+    pub direction: Vector3<f64>,
+    /// Arm configuration at distance D along `direction` from the lifted TCP.
+    pub out: Vec<f64>,
+}
+
+/// The tugs of a trial lifted to `lifted_tcp` at `lifted_q`, acceleration by acceleration;
+/// a tug whose far end IK cannot reach (warm-started from `lifted_q`) is left out. Empty
+/// when the section is off.
+pub fn plan_tugs(
+    robot: &RobotModel,
+    cfg: &RobustConfig,
+    ik_params: &IkParams,
+    lifted_tcp: &Isometry3<f64>,
+    lifted_q: &[f64],
+    stop: Stop,
+) -> Result<Vec<Tug>, Stopped> {
+    let mut out = Vec::new();
+    if !cfg.enabled {
+        return Ok(out);
+    }
+    for &accel in &cfg.accelerations {
+        for d in &cfg.directions {
+            let direction = Vector3::from(*d).normalize();
+            let shift = Translation3::from(direction * cfg.distance(accel));
+            let target = shift * lifted_tcp;
+            let solved = ik::solve_warm(robot, &target, lifted_q, ik_params, stop);
+            stop.check()?;
+            if let Ok(sol) = solved {
+                out.push(Tug {
+                    accel,
+                    direction,
+                    out: sol.q,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// What the tugs did to the grasp.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RobustResult {
+    /// Largest slip of the cylinder in the gripper during the tugs, m.
+    pub slip: f64,
+    /// Whether the cylinder was still held after every tug.
+    pub held: bool,
+    /// Largest peak acceleration whose tugs (and all before them) held, m/s² (0: none).
+    pub max_accel: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// s(τ) of the minimum-jerk profile (as `crate::sim::motion::min_jerk`).
+    fn s(t: f64) -> f64 {
+        t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+    }
+
+    #[test]
+    fn the_peak_of_a_minimum_jerk_move_is_ten_over_root_three() {
+        // Second derivative by central differences of s(τ) = 10τ³ − 15τ⁴ + 6τ⁵.
+        let h = 1e-5;
+        let peak = (1..100_000)
+            .map(|k| k as f64 / 100_000.0)
+            .map(|t| (s(t + h) - 2.0 * s(t) + s(t - h)) / (h * h))
+            .fold(0.0, f64::max);
+        assert!((peak - MIN_JERK_PEAK_ACCEL).abs() < 1e-4, "{peak}");
+        assert!((MIN_JERK_PEAK_ACCEL - 10.0 / 3f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_tug_distance_gives_its_peak_acceleration() {
+        let c = RobustConfig::default();
+        let d = c.distance(10.0);
+        assert!((d * MIN_JERK_PEAK_ACCEL / (c.move_time * c.move_time) - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_enabled_section_is_checked() {
+        let mut c = RobustConfig {
+            enabled: true,
+            ..RobustConfig::default()
+        };
+        assert!(c.validate().is_ok());
+        c.directions.push([0.0; 3]);
+        assert!(c.validate().unwrap_err().contains("zero vector"));
+        c.directions.clear();
+        assert!(c.validate().unwrap_err().contains("tugs"));
+    }
+}
