@@ -17,6 +17,7 @@ fn main() {
         approach: vec![home.clone(), home.clone()],
         lift: vec![home.clone(), home.clone()],
         pregrasp_tcp: robot.tcp_pose(&home),
+        robust: Default::default(),
     };
     for (x, y, r, h, m) in [
         (0.5, 0.0, 0.03, 0.12, 0.3),
