@@ -46,6 +46,8 @@ struct Trial {
     value: f64,
     outcome: String,
     lift_dz: Option<f64>,
+    /// `robust_held`, with `[robustness]` on.
+    robust_held: Option<bool>,
 }
 
 /// The `--set` arguments that make the scene one deterministic cylinder of mass `m` with
@@ -113,6 +115,7 @@ fn sweep(scene_file: &Path, m: f64, mu: f64, values: &[f64], extra: &[&str]) -> 
                 value: x[v].parse().unwrap(),
                 outcome: row[tcol("outcome")].to_string(),
                 lift_dz: row[tcol("lift_dz")].parse().ok(),
+                robust_held: row[tcol("robust_held")].parse().ok(),
             }
         })
         .collect()
@@ -291,5 +294,37 @@ fn the_2f85_holds_a_cylinder_from_its_virtual_work_torque_on() {
             theory,
             &trials,
         );
+    }
+}
+
+/// With the robustness phase pulling the held cylinder straight up at peak acceleration a,
+/// the grip must carry m (g + a): F* = m (g + a) / (2 μ). One tug per trial, up only; the
+/// cylinder counts as held when it slipped less than 2 mm in the pads (below the law it
+/// slides 6–10 mm in the one tug, above 1.1 × the law under 0.5 mm).
+#[test]
+fn the_panda_holds_a_vertical_pull_from_m_g_plus_a_over_2_mu_on() {
+    for (m, mu, a) in [(0.3, 0.9, 5.0), (0.3, 0.9, 10.0), (0.3, 0.5, 2.0)] {
+        let theory = m * (G + a) / (2.0 * mu);
+        let values: Vec<f64> = FRACTIONS.iter().map(|f| f * theory).collect();
+        let accel = format!("robustness.accelerations=[{a:.1}]");
+        let extra = [
+            "robustness.enabled=true",
+            "robustness.directions=[[0.0, 0.0, 1.0]]",
+            accel.as_str(),
+            "robustness.slip_limit=0.002",
+        ];
+        let trials: Vec<Trial> = sweep(&scene("default.toml"), m, mu, &values, &extra)
+            .into_iter()
+            .map(|t| Trial {
+                outcome: match t.robust_held {
+                    Some(true) => "success".into(),
+                    Some(false) => "slipped".into(),
+                    None => format!("{} (not tugged)", t.outcome),
+                },
+                ..t
+            })
+            .collect();
+        let label = format!("Panda pulled up at {a} m/s², m = {m} kg, μ = {mu}");
+        assert_law(&label, theory, &trials);
     }
 }
