@@ -297,34 +297,62 @@ fn the_2f85_holds_a_cylinder_from_its_virtual_work_torque_on() {
     }
 }
 
-/// With the robustness phase pulling the held cylinder straight up at peak acceleration a,
-/// the grip must carry m (g + a): F* = m (g + a) / (2 μ). One tug per trial, up only; the
-/// cylinder counts as held when it slipped less than 2 mm in the pads (below the law it
-/// slides 6–10 mm in the one tug, above 1.1 × the law under 0.5 mm).
+/// A sweep around `theory` with the robustness phase pulling the held cylinder straight up
+/// at peak acceleration `a`, once; a trial counts as a success when the cylinder slipped
+/// less than 2 mm in the pads during the tug (below the law it slides 2–10 mm in that one
+/// tug, above 1.1 × the law under 0.5 mm).
+fn vertical_pull(
+    scene_file: &Path,
+    m: f64,
+    mu: f64,
+    a: f64,
+    theory: f64,
+    extra: &[&str],
+) -> Vec<Trial> {
+    let values: Vec<f64> = FRACTIONS.iter().map(|f| f * theory).collect();
+    let accel = format!("robustness.accelerations=[{a:.1}]");
+    let mut sets = vec![
+        "robustness.enabled=true",
+        "robustness.directions=[[0.0, 0.0, 1.0]]",
+        accel.as_str(),
+        "robustness.slip_limit=0.002",
+    ];
+    sets.extend(extra);
+    sweep(scene_file, m, mu, &values, &sets)
+        .into_iter()
+        .map(|t| Trial {
+            outcome: match t.robust_held {
+                Some(true) => "success".into(),
+                Some(false) => "slipped".into(),
+                None => format!("{} (not tugged)", t.outcome),
+            },
+            ..t
+        })
+        .collect()
+}
+
+/// Pulled up at a, the grip must carry m (g + a): F* = m (g + a) / (2 μ).
 #[test]
 fn the_panda_holds_a_vertical_pull_from_m_g_plus_a_over_2_mu_on() {
     for (m, mu, a) in [(0.3, 0.9, 5.0), (0.3, 0.9, 10.0), (0.3, 0.5, 2.0)] {
         let theory = m * (G + a) / (2.0 * mu);
-        let values: Vec<f64> = FRACTIONS.iter().map(|f| f * theory).collect();
-        let accel = format!("robustness.accelerations=[{a:.1}]");
-        let extra = [
-            "robustness.enabled=true",
-            "robustness.directions=[[0.0, 0.0, 1.0]]",
-            accel.as_str(),
-            "robustness.slip_limit=0.002",
-        ];
-        let trials: Vec<Trial> = sweep(&scene("default.toml"), m, mu, &values, &extra)
-            .into_iter()
-            .map(|t| Trial {
-                outcome: match t.robust_held {
-                    Some(true) => "success".into(),
-                    Some(false) => "slipped".into(),
-                    None => format!("{} (not tugged)", t.outcome),
-                },
-                ..t
-            })
-            .collect();
+        let trials = vertical_pull(&scene("default.toml"), m, mu, a, theory, &[]);
         let label = format!("Panda pulled up at {a} m/s², m = {m} kg, μ = {mu}");
         assert_law(&label, theory, &trials);
     }
+}
+
+/// The 2F-85 pulled up at a: τ* = m (g + a) / (2 μ) · |dw/dθ| (the static τ* × (g + a)/g).
+#[test]
+fn the_2f85_holds_a_vertical_pull_from_its_virtual_work_torque_on() {
+    if shared().is_none() {
+        return;
+    }
+    let model = ur5e_model();
+    let (m, mu, a) = (0.3, 0.9, 5.0);
+    let theory = threshold_torque(&model, m, mu) * (G + a) / G;
+    let ur = scene("ur5e-2f85.toml");
+    let trials = vertical_pull(&ur, m, mu, a, theory, &["motion.close=2.5"]);
+    let label = format!("UR5e + 2F-85 pulled up at {a} m/s², m = {m} kg, μ = {mu} (N·m)");
+    assert_law(&label, theory, &trials);
 }
