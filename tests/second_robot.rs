@@ -283,3 +283,16 @@ fn a_moved_base_moves_kinematics_and_physics_together() {
     let shift = at(&moved).translation.vector - at(&s.scene.robot).translation.vector;
     assert!((shift - nalgebra::Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12);
 }
+
+#[test]
+fn a_prefix_that_leaves_a_name_clash_is_an_error() {
+    if shared().is_none() {
+        return;
+    }
+    // Without a prefix the 2F-85's base_link is also the UR5e's.
+    let o = run_with(UR, &["gripper.prefix=\"\""]);
+    assert_bad_input(
+        &o,
+        &["gripper.prefix", "`base_link`", "choose another prefix"],
+    );
+}

@@ -7,7 +7,7 @@
 //! and [`mimic_relations`] resolves `<mimic>` followers of the drive (multiplier and offset,
 //! transitively), which rapier3d-urdf ignores.
 
-use std::collections::HashMap;
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -125,26 +125,7 @@ pub fn attach(
     let order = index.topological_order(&gripper, gripper_path)?;
     let root = gripper.links[order[0]].name.clone();
     let p = &cfg.prefix;
-    let arm_names: HashMap<&str, ()> = arm
-        .links
-        .iter()
-        .map(|l| (l.name.as_str(), ()))
-        .chain(arm.joints.iter().map(|j| (j.name.as_str(), ())))
-        .collect();
-    let clash = gripper
-        .links
-        .iter()
-        .map(|l| &l.name)
-        .chain(gripper.joints.iter().map(|j| &j.name))
-        .map(|n| format!("{p}{n}"))
-        .chain(std::iter::once(format!("{p}mount")))
-        .find(|n| arm_names.contains_key(n.as_str()));
-    if let Some(n) = clash {
-        return Err(urdf_err(
-            gripper_path,
-            format!("gripper.prefix: `{n}` is also a name in the arm URDF; choose another prefix"),
-        ));
-    }
+    check_prefix(&arm, &gripper, gripper_path, p)?;
     let mount_joint = urdf_rs::Joint {
         name: format!("{p}mount"),
         joint_type: urdf_rs::JointType::Fixed,
@@ -180,6 +161,36 @@ pub fn attach(
         arm.joints.push(j);
     }
     Ok(arm)
+}
+
+/// No prefixed gripper name (nor the mount joint's) is also a name in the arm.
+fn check_prefix(
+    arm: &urdf_rs::Robot,
+    gripper: &urdf_rs::Robot,
+    gripper_path: &Path,
+    p: &str,
+) -> Result<()> {
+    let arm_names: HashSet<&str> = arm
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .chain(arm.joints.iter().map(|j| j.name.as_str()))
+        .collect();
+    let clash = gripper
+        .links
+        .iter()
+        .map(|l| &l.name)
+        .chain(gripper.joints.iter().map(|j| &j.name))
+        .map(|n| format!("{p}{n}"))
+        .chain(std::iter::once(format!("{p}mount")))
+        .find(|n| arm_names.contains(n.as_str()));
+    match clash {
+        Some(n) => Err(urdf_err(
+            gripper_path,
+            format!("gripper.prefix: `{n}` is also a name in the arm URDF; choose another prefix"),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// How a joint's value follows the drive: `value = multiplier · drive + offset`.

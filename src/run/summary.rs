@@ -246,6 +246,26 @@ impl Summary {
         }
     }
 
+    /// The robust-success line (empty when nothing was tugged).
+    fn robust_line(&self) -> String {
+        if self.robust_tested == 0 {
+            return String::new();
+        }
+        let pct = |x: f64| format!("{:.1}%", 100.0 * x);
+        let w = wilson(self.robust_held, self.trials, Z95);
+        let rate = self.robust_held as f64 / self.trials.max(1) as f64;
+        format!(
+            "robust success: {} / {} = {}  (95% Wilson interval {} – {}); {} of {} tugged successes still held\n",
+            self.robust_held,
+            self.trials,
+            pct(rate),
+            pct(w[0]),
+            pct(w[1]),
+            self.robust_held,
+            self.robust_tested
+        )
+    }
+
     /// A human-readable summary for the terminal.
     pub fn human(&self) -> String {
         let mut s = String::new();
@@ -273,20 +293,7 @@ impl Summary {
             pct(self.wilson95[1]),
             if self.complete { "" } else { "  [INCOMPLETE]" }
         ));
-        if self.robust_tested > 0 {
-            let w = wilson(self.robust_held, self.trials, Z95);
-            let rate = self.robust_held as f64 / self.trials.max(1) as f64;
-            s.push_str(&format!(
-                "robust success: {} / {} = {}  (95% Wilson interval {} – {}); {} of {} tugged successes still held\n",
-                self.robust_held,
-                self.trials,
-                pct(rate),
-                pct(w[0]),
-                pct(w[1]),
-                self.robust_held,
-                self.robust_tested
-            ));
-        }
+        s.push_str(&self.robust_line());
         s.push_str("outcomes:\n");
         for o in Outcome::ALL {
             let n = self.outcomes.get(o.as_str()).copied().unwrap_or(0);
