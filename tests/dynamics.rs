@@ -298,3 +298,45 @@ fn runaway_bound_is_enforced_every_step() {
         );
     }
 }
+
+/// Free-space steps: before the fingers close a step may cover several `dt` while the arm
+/// is clear of everything, every step that can touch the cylinder is one `dt`, a trial still
+/// simulates its full time (`sim_steps` counts `dt`), and `physics.free_space_steps = 1`
+/// steps at `dt` throughout with the same outcome.
+#[test]
+fn contact_is_simulated_at_dt_and_free_space_in_longer_steps() {
+    let run = |extra: &[String]| {
+        let s = scene::load(&scene("default.toml"), extra).unwrap();
+        let ctx = TrialContext::new(&s, Mode::Dynamic, 1).unwrap();
+        let mut steps: Vec<(&'static str, u64)> = Vec::new();
+        let mut last = 0;
+        let mut trace = |st: &grasp_harness::sim::simulate::StepSample| {
+            steps.push((st.phase, st.step - last));
+            last = st.step;
+        };
+        let d = ctx.run_detailed(0, Some(&mut trace));
+        (d.record, steps)
+    };
+    let (rec, steps) = run(&[]);
+    assert_eq!(rec.outcome, Outcome::Success);
+    assert_eq!(rec.dynamic.sim_steps, Some(1080), "4.5 s at 1/240 s");
+    let long = steps.iter().filter(|(_, m)| *m > 1).count();
+    assert!(long >= 10, "only {long} free-space steps");
+    assert!(steps.iter().all(|(_, m)| (1..=8).contains(m)));
+    for (phase, m) in &steps {
+        if !matches!(*phase, "pregrasp" | "approach") {
+            assert_eq!(*m, 1, "a {phase} step of {m} dt");
+        }
+    }
+    // The last 0.05 s of the pre-grasp move (12 steps) and the end of the approach are dt.
+    let pre: Vec<u64> = steps
+        .iter()
+        .filter(|(p, _)| *p == "pregrasp")
+        .map(|(_, m)| *m)
+        .collect();
+    assert!(pre[pre.len() - 12..].iter().all(|&m| m == 1));
+    let (rec1, steps1) = run(&["physics.free_space_steps=1".to_string()]);
+    assert!(steps1.iter().all(|(_, m)| *m == 1));
+    assert_eq!(steps1.len(), 1080);
+    assert_eq!(rec1.outcome, rec.outcome);
+}

@@ -77,9 +77,33 @@ fn check_golden(name: &str, args: &[&str]) {
     );
 }
 
+/// The golden text without its digest line: the per-trial outcomes and candidates.
+fn outcome_lines(text: &str) -> Vec<&str> {
+    text.lines().filter(|l| !l.starts_with("sha256")).collect()
+}
+
+/// A dynamic golden run twice: as shipped (free-space steps), pinned in `NAME-free.txt`,
+/// and with every step `dt` (`physics.free_space_steps=1`), pinned in `NAME.txt`, which
+/// holds the bytes from before free-space steps existed. Both must give the same outcomes.
+fn check_dynamic_golden(name: &str, args: &[&str]) {
+    let mut dt_args = args.to_vec();
+    dt_args.extend_from_slice(&["--set", "physics.free_space_steps=1"]);
+    check_golden(name, &dt_args);
+    let free = format!("{name}-free");
+    check_golden(&free, args);
+    let read =
+        |n: &str| std::fs::read_to_string(repo().join("tests/golden").join(format!("{n}.txt")));
+    let (dt, fs) = (read(name).unwrap(), read(&free).unwrap());
+    assert_eq!(
+        outcome_lines(&dt),
+        outcome_lines(&fs),
+        "{name}: free-space steps changed per-trial outcomes"
+    );
+}
+
 #[test]
 fn default_dynamic_seed_1_first_40_trials() {
-    check_golden("default-dynamic-1-40", &["--trials", "40", "--seed", "1"]);
+    check_dynamic_golden("default-dynamic-1-40", &["--trials", "40", "--seed", "1"]);
 }
 
 #[test]
@@ -94,7 +118,7 @@ fn default_kinematic_seed_1_first_1000_trials() {
 fn lying_dynamic_seed_2_first_20_trials() {
     let scene = scene("lying.toml");
     let s = scene.to_str().unwrap();
-    check_golden(
+    check_dynamic_golden(
         "lying-dynamic-2-20",
         &["--scene", s, "--trials", "20", "--seed", "2"],
     );
@@ -104,7 +128,7 @@ fn lying_dynamic_seed_2_first_20_trials() {
 fn free_axis_dynamic_seed_3_first_20_trials() {
     let scene = scene("free-axis.toml");
     let s = scene.to_str().unwrap();
-    check_golden(
+    check_dynamic_golden(
         "free-axis-dynamic-3-20",
         &["--scene", s, "--trials", "20", "--seed", "3"],
     );

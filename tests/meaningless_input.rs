@@ -108,3 +108,13 @@ fn ik_restarts_and_iterations_have_upper_bounds() {
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+#[test]
+fn free_space_steps_are_bounded_and_the_clearance_positive() {
+    let o = run_with("default.toml", &["physics.free_space_steps=0"]);
+    assert_bad_input(&o, &["physics.free_space_steps", "1..=100"]);
+    let o = run_with("default.toml", &["physics.free_space_steps=101"]);
+    assert_bad_input(&o, &["physics.free_space_steps", "1..=100"]);
+    let o = run_with("default.toml", &["physics.free_space_clearance=-0.01"]);
+    assert_bad_input(&o, &["physics.free_space_clearance", "> 0"]);
+}

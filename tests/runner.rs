@@ -261,8 +261,21 @@ fn replay_reproduces_a_recorded_dynamic_trial() {
         text.contains("candidate sweep") && text.contains("reach error"),
         "{text}"
     );
-    let steps = std::fs::read_to_string(&traj).unwrap().lines().count() - 1;
-    assert_eq!(steps as u64, rows[k as usize].dynamic.sim_steps.unwrap());
+    // One row per physics step; `step` counts dt, so the last row's is `sim_steps`, and
+    // free-space steps (several dt each) make fewer rows than that.
+    let text = std::fs::read_to_string(&traj).unwrap();
+    let last: u64 = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let sim_steps = rows[k as usize].dynamic.sim_steps.unwrap();
+    assert_eq!(last, sim_steps);
+    assert!((text.lines().count() as u64 - 1) < sim_steps);
 }
 
 /// The trial border: a panic inside a trial's computation becomes an `unstable` row that

@@ -122,12 +122,30 @@ pub struct PhysicsSettings {
     /// motor force is finger_max_force × |multiplier|.
     #[serde(default)]
     pub gripper_followers: FollowerDrive,
+    /// Free-space step (optional; default 8): before the fingers close, while no arm
+    /// collider has yet come within `free_space_clearance` of the cylinder (see
+    /// [`crate::sim::free_space`]) and none can reach the table, one physics step covers up
+    /// to this many `dt`. Contact is always simulated at `dt`; 1 steps everything at `dt`.
+    #[serde(default = "default_free_space_steps")]
+    pub free_space_steps: usize,
+    /// Distance (m) from the cylinder at which free-space steps end for the trial, plus
+    /// what the arm covers in 0.05 s at its speed there (optional; default 0.05).
+    #[serde(default = "default_free_space_clearance")]
+    pub free_space_clearance: f64,
     /// Runaway bound on any checked body's linear speed (m/s). 20: nothing in a grasp moves faster.
     pub max_body_speed: f64,
     /// Runaway bound on any checked body's angular speed (rad/s). 200.
     pub max_body_angular_speed: f64,
     /// Runaway bound on the distance of any checked body from the origin (m). 5.
     pub world_radius: f64,
+}
+
+fn default_free_space_steps() -> usize {
+    8
+}
+
+fn default_free_space_clearance() -> f64 {
+    0.05
 }
 
 impl Default for PhysicsSettings {
@@ -156,6 +174,8 @@ impl Default for PhysicsSettings {
             finger_max_force: 20.0,
             finger_speed: 0.1,
             gripper_followers: FollowerDrive::CouplingAndMotors,
+            free_space_steps: default_free_space_steps(),
+            free_space_clearance: default_free_space_clearance(),
             max_body_speed: 20.0,
             max_body_angular_speed: 200.0,
             world_radius: 5.0,
@@ -207,6 +227,13 @@ impl PhysicsSettings {
                 self.ccd_substeps
             ));
         }
+        if !(1..=100).contains(&self.free_space_steps) {
+            return Err(format!(
+                "physics.free_space_steps = {}: expected 1..=100 (1: every step is dt)",
+                self.free_space_steps
+            ));
+        }
+        pos("free_space_clearance", self.free_space_clearance)?;
         nonneg("finger_friction", self.finger_friction)?;
         nonneg("arm_friction", self.arm_friction)?;
         pos("contact_natural_frequency", self.contact_natural_frequency)?;

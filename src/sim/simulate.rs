@@ -10,6 +10,7 @@ use crate::outcome::Outcome;
 use crate::sim::arm::{GapRule, PreparedArm};
 use crate::sim::contact;
 use crate::sim::controller::{self, Controller, JointRef, Phase};
+use crate::sim::free_space::{self, FreeSpace};
 use crate::sim::motion::{MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
 use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
@@ -345,6 +346,12 @@ struct TrialRun<'a> {
     /// Reused buffers: no allocation per step.
     st: Readout,
     r: JointRef,
+    /// The arm reference at the end of a free-space step.
+    r_end: JointRef,
+    /// The arm colliders that move, for the free-space test.
+    free: FreeSpace,
+    /// An arm collider has come near the cylinder: every later step is `dt`.
+    near_cylinder: bool,
     /// Steps simulated so far.
     step: u64,
     cols: DynamicColumns,
@@ -367,6 +374,7 @@ impl<'a> TrialRun<'a> {
         let tw = world::build(arm, cyl, spec, &plan.home, plan.gripper_open);
         let phys = spec.physics;
         let c0 = world::body_point(&tw.world, tw.cylinder);
+        let free = FreeSpace::new(&tw.world, &tw.arm.bodies);
         TrialRun {
             arm,
             cyl,
@@ -385,6 +393,9 @@ impl<'a> TrialRun<'a> {
                 cylinder: Isometry3::identity(),
             },
             r: JointRef::default(),
+            r_end: JointRef::default(),
+            free,
+            near_cylinder: false,
             step: 0,
             cols: DynamicColumns::default(),
             tugs: TugTrack::default(),
@@ -460,17 +471,19 @@ impl<'a> TrialRun<'a> {
         trace: &mut Option<&mut dyn FnMut(&StepSample)>,
     ) -> Result<(), Halt> {
         let n = steps_of(phase.duration(self.dur, self.plan), self.phys.dt);
-        for k in 0..n {
+        let mut k = 0;
+        while k < n {
             if self.stop.requested() {
                 return Err(Halt::Stopped);
             }
-            self.advance(phase, k);
+            let m = self.step_length(phase, n - k);
+            self.advance(phase, k, m);
             if let Some(why) = self.runaway() {
                 let why = format!("step {} ({}): {why}", self.step, phase.name());
                 return Err(Halt::Ended((Outcome::Unstable, Some(why))));
             }
             if matches!(phase, Phase::Pregrasp | Phase::Approach)
-                && self.knocked(phase == Phase::Approach && k + 1 == n)
+                && self.knocked(phase == Phase::Approach && k + m == n)
             {
                 return Err(Halt::Ended((Outcome::Knocked, None)));
             }
@@ -480,23 +493,83 @@ impl<'a> TrialRun<'a> {
             if phase == Phase::Robust && self.track_tug(k, n) {
                 break;
             }
+            k += m;
         }
         Ok(())
     }
 
-    /// One physics step at phase step `k`. Targets at the start of the step with velocity
-    /// feed-forward: zero lag in steady tracking.
-    fn advance(&mut self, phase: Phase, k: u64) {
-        let t = k as f64 * self.phys.dt;
+    /// How many `dt` the next step covers (at most `left`): `physics.free_space_steps`
+    /// before the fingers close while the arm is clear of the cylinder and the table, else 1.
+    fn step_length(&mut self, phase: Phase, left: u64) -> u64 {
+        let left = match phase {
+            Phase::Pregrasp => {
+                left.saturating_sub(steps_of(free_space::PREGRASP_SETTLE, self.phys.dt))
+            }
+            _ => left,
+        };
+        let m = (self.phys.free_space_steps as u64).min(left);
+        if m <= 1 || self.near_cylinder || !matches!(phase, Phase::Pregrasp | Phase::Approach) {
+            return 1;
+        }
+        let tw = &self.tw;
+        match self.free.steps(
+            &tw.world,
+            tw.cylinder_collider,
+            self.phys.free_space_clearance,
+            self.phys.dt,
+            m,
+        ) {
+            Some(m) => m,
+            None => {
+                self.near_cylinder = true;
+                1
+            }
+        }
+    }
+
+    /// One physics step of `m` dt from phase step `k`. Targets at the start of the step with
+    /// velocity feed-forward: zero lag in steady tracking. A longer step feeds forward the
+    /// reference's mean velocity over the step, so it ends on the reference.
+    fn advance(&mut self, phase: Phase, k: u64, m: u64) {
+        let dt = self.phys.dt;
+        let t = k as f64 * dt;
         self.ctl.arm(phase, t, &mut self.r);
+        if m > 1 {
+            let h = m as f64 * dt;
+            self.ctl.arm(phase, t + h, &mut self.r_end);
+            for (v, (a, b)) in self.r.qd.iter_mut().zip(self.r.q.iter().zip(&self.r_end.q)) {
+                *v = (b - a) / h;
+            }
+        }
         controller::apply(
             &mut self.tw.world,
             &self.tw.arm,
             &self.r,
             self.ctl.fingers(phase, t),
         );
-        self.tw.world.step();
-        self.step += 1;
+        self.tw.world.integration_parameters.dt = (m as f64 * dt) as f32;
+        let pgs = self.phys.internal_pgs_iterations;
+        self.tw
+            .world
+            .integration_parameters
+            .num_internal_pgs_iterations = match m {
+            1 => pgs,
+            _ => pgs * free_space::PGS_FACTOR,
+        };
+        if m > 1 {
+            // Nothing can touch the cylinder in this step: it keeps its state (a resting
+            // cylinder stepped at m dt would settle, creep or roll differently).
+            let rb = &self.tw.world.bodies[self.tw.cylinder];
+            let (pose, v, w) = (*rb.position(), rb.linvel(), rb.angvel());
+            self.tw.world.step();
+            let rb = &mut self.tw.world.bodies[self.tw.cylinder];
+            rb.set_position(pose, false);
+            rb.set_linvel(v, false);
+            rb.set_angvel(w, false);
+        } else {
+            self.tw.world.step();
+        }
+        self.step += m;
     }
 
     /// Runaway checks: cylinder and TCP body every step, quarantine reports.

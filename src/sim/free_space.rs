@@ -1,0 +1,126 @@
+//! Free-space steps: while no arm collider can come near the cylinder or the table top
+//! within the next step, one physics step may cover several `dt` (`physics.free_space_steps`).
+//! Nothing is in contact then, so only the arm's motor tracking sees the longer step; the
+//! cylinder keeps its state through it, and all contact is simulated at `dt`.
+//!
+//! The rules below were measured against `free_space_steps = 1` (every step `dt`) on the
+//! four shipped scenes (README "Speed"): each one is what took the outcomes to identical.
+
+use parry3d::bounding_volume::BoundingVolume;
+use parry3d::math::Pose;
+use parry3d::shape::SharedShape;
+use rapier3d::prelude::{ColliderHandle, PhysicsWorld, RigidBodyHandle};
+
+/// Clearance (m) every arm collider keeps above the table top (z = 0) in a free-space step.
+pub const TABLE_CLEARANCE: f64 = 0.01;
+
+/// Lead time (s): an arm collider closer to the cylinder than the clearance plus this
+/// times its speed ends free-space stepping for the trial, so the arm tracks at `dt` for
+/// at least this long before it can touch the cylinder.
+pub const LEAD_TIME: f64 = 0.05;
+
+/// The last part of the home → pre-grasp move (s) is stepped at `dt`: the reach check at
+/// its end then sees the arm settled as with `dt` throughout.
+pub const PREGRASP_SETTLE: f64 = 0.05;
+
+/// PGS iterations of a free-space step, as a multiple of `physics.internal_pgs_iterations`:
+/// the motor constraints are stiffer at a longer step and the arm's dense mass matrix
+/// couples them, so 1× left the base joint lagging by centimetres at the end of fast moves.
+pub const PGS_FACTOR: usize = 4;
+
+/// One convex piece of a moving arm collider: its collider, its pose in the collider, its shape.
+struct Part {
+    collider: ColliderHandle,
+    pose: Pose,
+    shape: SharedShape,
+}
+
+/// The moving arm colliders of one trial world, split into their compounds' pieces.
+pub struct FreeSpace {
+    parts: Vec<Part>,
+}
+
+impl FreeSpace {
+    /// The colliders of the arm's dynamic bodies (not the fixed root).
+    pub fn new(world: &PhysicsWorld, bodies: &[RigidBodyHandle]) -> Self {
+        let mut parts = Vec::new();
+        let handles = bodies
+            .iter()
+            .filter_map(|&b| world.bodies.get(b))
+            .filter(|rb| rb.is_dynamic())
+            .flat_map(|rb| rb.colliders().iter().copied());
+        for h in handles {
+            let Some(c) = world.colliders.get(h) else {
+                continue;
+            };
+            let part = |(pose, shape): &(Pose, SharedShape)| Part {
+                collider: h,
+                pose: *pose,
+                shape: shape.clone(),
+            };
+            match c.shape().as_compound() {
+                Some(comp) => parts.extend(comp.shapes().iter().map(part)),
+                None => parts.push(part(&(Pose::IDENTITY, c.shared_shape().clone()))),
+            }
+        }
+        FreeSpace { parts }
+    }
+
+    /// How many `dt` (1..=`max_steps`) the next step may cover, or `None` once an arm piece
+    /// is within `clearance` + [`LEAD_TIME`] × its speed of the cylinder (from then on every
+    /// step is `dt`). The step is the longest that keeps every piece outside that distance
+    /// of the cylinder and [`TABLE_CLEARANCE`] above the table while it moves 1.5 times as
+    /// fast as now (its body's speed at its farthest point; towards the table only the
+    /// vertical part counts). Boxes bound the table gap and sort out the far cylinder
+    /// pairs; parry distances decide the near ones.
+    pub fn steps(
+        &self,
+        world: &PhysicsWorld,
+        cylinder: ColliderHandle,
+        clearance: f64,
+        dt: f64,
+        max_steps: u64,
+    ) -> Option<u64> {
+        let cyl = world.colliders.get(cylinder)?;
+        let cyl_box = cyl.compute_aabb();
+        let horizon = 1.5 * (max_steps as f64 * dt) as f32;
+        // Steps allowed for a gap `d` to stay above `keep` when closed at `speed`.
+        let steps = |d: f32, keep: f32, speed: f32| -> u64 {
+            let s = ((d - keep) / (1.5 * speed * dt as f32).max(1e-9)).floor();
+            if s >= max_steps as f32 {
+                max_steps
+            } else {
+                s.max(1.0) as u64
+            }
+        };
+        let mut m = max_steps;
+        for p in &self.parts {
+            let Some(c) = world.colliders.get(p.collider) else {
+                continue;
+            };
+            let Some(rb) = c.parent().and_then(|b| world.bodies.get(b)) else {
+                continue;
+            };
+            let pose = *c.position() * p.pose;
+            let bx = p.shape.compute_aabb(&pose);
+            let reach = (bx.center() - rb.center_of_mass()).length() + bx.half_extents().length();
+            let spin = rb.angvel().length() * reach;
+            let speed = rb.linvel().length() + spin;
+            let keep = (clearance + LEAD_TIME * speed as f64) as f32;
+            if bx.loosened(keep + horizon * speed).intersects(&cyl_box) {
+                let d = parry3d::query::distance(&pose, &*p.shape, cyl.position(), cyl.shape())
+                    .map_or(0.0, |d| d.distance);
+                if d < keep {
+                    return None;
+                }
+                m = m.min(steps(d, keep, speed));
+            }
+            let down = rb.linvel().z.abs() + spin;
+            m = m.min(steps(bx.mins.z, TABLE_CLEARANCE as f32, down));
+            if m == 1 {
+                break;
+            }
+        }
+        Some(m)
+    }
+}
