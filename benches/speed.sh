@@ -13,7 +13,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 one() { # label bin scene -> "wall rss_kb"
   /usr/bin/time -v "$2" run --scene "$3" --trials "$trials" --threads "$threads" \
-    --out "$tmp/$1" --force --quiet >/dev/null 2>"$tmp/time"
+    --out "$tmp/run-$1" --force --quiet >/dev/null 2>"$tmp/time"
   local wall rss
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n=split($2,a,":"); s=0; for(i=1;i<=n;i++) s=s*60+a[i]; print s}' "$tmp/time")
   rss=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$tmp/time")

@@ -6,8 +6,9 @@
 //! The rules below were measured against `free_space_steps = 1` (every step `dt`) on the
 //! four shipped scenes (README "Speed"): each one is what took the outcomes to identical.
 
-use parry3d::bounding_volume::BoundingVolume;
+use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Pose;
+use parry3d::shape::ShapeType;
 use parry3d::shape::SharedShape;
 use rapier3d::prelude::{ColliderHandle, PhysicsWorld, RigidBodyHandle};
 
@@ -28,11 +29,24 @@ pub const PREGRASP_SETTLE: f64 = 0.05;
 /// couples them, so 1× left the base joint lagging by centimetres at the end of fast moves.
 pub const PGS_FACTOR: usize = 4;
 
-/// One convex piece of a moving arm collider: its collider, its pose in the collider, its shape.
+/// One convex piece of a moving arm collider: its collider, its pose in the collider, its
+/// shape, and for a shape whose box costs a pass over its vertices (a mesh hull) its box in
+/// its own frame, moved with it instead (looser, constant cost).
 struct Part {
     collider: ColliderHandle,
     pose: Pose,
     shape: SharedShape,
+    local_box: Option<Aabb>,
+}
+
+impl Part {
+    /// The piece's world box at `pose`.
+    fn aabb(&self, pose: &Pose) -> Aabb {
+        match &self.local_box {
+            Some(b) => b.transform_by(pose),
+            None => self.shape.compute_aabb(pose),
+        }
+    }
 }
 
 /// The moving arm colliders of one trial world, split into their compounds' pieces.
@@ -57,6 +71,13 @@ impl FreeSpace {
                 collider: h,
                 pose: *pose,
                 shape: shape.clone(),
+                local_box: match shape.shape_type() {
+                    ShapeType::Ball
+                    | ShapeType::Capsule
+                    | ShapeType::Cuboid
+                    | ShapeType::Cylinder => None,
+                    _ => Some(shape.compute_local_aabb()),
+                },
             };
             match c.shape().as_compound() {
                 Some(comp) => parts.extend(comp.shapes().iter().map(part)),
@@ -102,7 +123,7 @@ impl FreeSpace {
                 continue;
             };
             let pose = *c.position() * p.pose;
-            let bx = p.shape.compute_aabb(&pose);
+            let bx = p.aabb(&pose);
             let reach = (bx.center() - rb.center_of_mass()).length() + bx.half_extents().length();
             let spin = rb.angvel().length() * reach;
             let speed = rb.linvel().length() + spin;

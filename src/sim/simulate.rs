@@ -247,6 +247,9 @@ fn check_inputs(
     Ok(())
 }
 
+/// After a free-space look allowed only one `dt`, the next look waits this many steps.
+const RECHECK_AFTER: u64 = 4;
+
 /// How a trial ended early: its outcome and, when unstable, why.
 type Ending = (Outcome, Option<String>);
 
@@ -352,6 +355,8 @@ struct TrialRun<'a> {
     free: FreeSpace,
     /// An arm collider has come near the cylinder: every later step is `dt`.
     near_cylinder: bool,
+    /// No free-space step before this step count (after a look found something close).
+    recheck_at: u64,
     /// Steps simulated so far.
     step: u64,
     cols: DynamicColumns,
@@ -396,6 +401,7 @@ impl<'a> TrialRun<'a> {
             r_end: JointRef::default(),
             free,
             near_cylinder: false,
+            recheck_at: 0,
             step: 0,
             cols: DynamicColumns::default(),
             tugs: TugTrack::default(),
@@ -511,6 +517,9 @@ impl<'a> TrialRun<'a> {
         if m <= 1 || self.near_cylinder || !matches!(phase, Phase::Pregrasp | Phase::Approach) {
             return 1;
         }
+        if self.step < self.recheck_at {
+            return 1;
+        }
         let tw = &self.tw;
         match self.free.steps(
             &tw.world,
@@ -519,6 +528,11 @@ impl<'a> TrialRun<'a> {
             self.phys.dt,
             m,
         ) {
+            Some(1) => {
+                // Something is close: a few dt steps before the next (costly) look.
+                self.recheck_at = self.step + RECHECK_AFTER;
+                1
+            }
             Some(m) => m,
             None => {
                 self.near_cylinder = true;
