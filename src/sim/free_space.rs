@@ -15,10 +15,20 @@ use rapier3d::prelude::{ColliderHandle, PhysicsWorld, RigidBodyHandle};
 /// Clearance (m) every arm collider keeps above the table top (z = 0) in a free-space step.
 pub const TABLE_CLEARANCE: f64 = 0.01;
 
-/// Lead time (s): an arm collider closer to the cylinder than the clearance plus this
-/// times its speed ends free-space stepping for the trial, so the arm tracks at `dt` for
-/// at least this long before it can touch the cylinder.
+/// Lead time (s): an arm piece closer to the cylinder than the clearance plus this times
+/// its speed allows only `dt` steps, so the arm tracks at `dt` for at least this long
+/// before it can touch the cylinder.
 pub const LEAD_TIME: f64 = 0.05;
+
+/// Free-space steps need an undisturbed trial: every arm joint within this (rad or m) of
+/// its reference (an arm pressed against a joint limit or flailing after a contact is not)…
+pub const TRACKING_LIMIT: f64 = 0.05;
+
+/// … and the cylinder at rest: slower than this (m/s) …
+pub const REST_SPEED: f64 = 1e-3;
+
+/// … and turning slower than this (rad/s).
+pub const REST_SPIN: f64 = 1e-2;
 
 /// The last part of the home → pre-grasp move (s) is stepped at `dt`: the reach check at
 /// its end then sees the arm settled as with `dt` throughout.
@@ -87,9 +97,9 @@ impl FreeSpace {
         FreeSpace { parts }
     }
 
-    /// How many `dt` (1..=`max_steps`) the next step may cover, or `None` once an arm piece
-    /// is within `clearance` + [`LEAD_TIME`] × its speed of the cylinder (from then on every
-    /// step is `dt`). The step is the longest that keeps every piece outside that distance
+    /// How many `dt` (1..=`max_steps`) the next step may cover, or `None` while an arm piece
+    /// is within `clearance` + [`LEAD_TIME`] × its speed of the cylinder (then the step is
+    /// `dt`). The step is the longest that keeps every piece outside that distance
     /// of the cylinder and [`TABLE_CLEARANCE`] above the table while it moves 1.5 times as
     /// fast as now (its body's speed at its farthest point; towards the table only the
     /// vertical part counts). Boxes bound the table gap and sort out the far cylinder

@@ -122,14 +122,15 @@ pub struct PhysicsSettings {
     /// motor force is finger_max_force × |multiplier|.
     #[serde(default)]
     pub gripper_followers: FollowerDrive,
-    /// Free-space step (optional; default 8): before the fingers close, while no arm
-    /// collider has yet come within `free_space_clearance` of the cylinder (see
-    /// [`crate::sim::free_space`]) and none can reach the table, one physics step covers up
-    /// to this many `dt`. Contact is always simulated at `dt`; 1 steps everything at `dt`.
+    /// Free-space step (optional; default 8): before the fingers close, while every arm
+    /// collider is farther than `free_space_clearance` from the cylinder and cannot reach
+    /// the table, the arm tracks its reference and the cylinder rests (see
+    /// [`crate::sim::free_space`]), one physics step covers up to this many `dt`. Contact is
+    /// always simulated at `dt`; 1 steps everything at `dt`.
     #[serde(default = "default_free_space_steps")]
     pub free_space_steps: usize,
-    /// Distance (m) from the cylinder at which free-space steps end for the trial, plus
-    /// what the arm covers in 0.05 s at its speed there (optional; default 0.05).
+    /// Distance (m) from the cylinder inside which every step is `dt`, plus what the arm
+    /// covers in 0.05 s at its speed there (optional; default 0.05).
     #[serde(default = "default_free_space_clearance")]
     pub free_space_clearance: f64,
     /// Runaway bound on any checked body's linear speed (m/s). 20: nothing in a grasp moves faster.

@@ -353,8 +353,6 @@ struct TrialRun<'a> {
     r_end: JointRef,
     /// The arm colliders that move, for the free-space test.
     free: FreeSpace,
-    /// An arm collider has come near the cylinder: every later step is `dt`.
-    near_cylinder: bool,
     /// No free-space step before this step count (after a look found something close).
     recheck_at: u64,
     /// Steps simulated so far.
@@ -400,7 +398,6 @@ impl<'a> TrialRun<'a> {
             r: JointRef::default(),
             r_end: JointRef::default(),
             free,
-            near_cylinder: false,
             recheck_at: 0,
             step: 0,
             cols: DynamicColumns::default(),
@@ -482,7 +479,7 @@ impl<'a> TrialRun<'a> {
             if self.stop.requested() {
                 return Err(Halt::Stopped);
             }
-            let m = self.step_length(phase, n - k);
+            let m = self.step_length(phase, k, n);
             self.advance(phase, k, m);
             if let Some(why) = self.runaway() {
                 let why = format!("step {} ({}): {why}", self.step, phase.name());
@@ -504,9 +501,11 @@ impl<'a> TrialRun<'a> {
         Ok(())
     }
 
-    /// How many `dt` the next step covers (at most `left`): `physics.free_space_steps`
-    /// before the fingers close while the arm is clear of the cylinder and the table, else 1.
-    fn step_length(&mut self, phase: Phase, left: u64) -> u64 {
+    /// How many `dt` the step from phase step `k` of `n` covers: up to
+    /// `physics.free_space_steps` before the fingers close while nothing is disturbed
+    /// ([`Self::settled`]) and the arm is clear of the cylinder and the table, else 1.
+    fn step_length(&mut self, phase: Phase, k: u64, n: u64) -> u64 {
+        let left = n - k;
         let left = match phase {
             Phase::Pregrasp => {
                 left.saturating_sub(steps_of(free_space::PREGRASP_SETTLE, self.phys.dt))
@@ -514,10 +513,14 @@ impl<'a> TrialRun<'a> {
             _ => left,
         };
         let m = (self.phys.free_space_steps as u64).min(left);
-        if m <= 1 || self.near_cylinder || !matches!(phase, Phase::Pregrasp | Phase::Approach) {
+        if m <= 1 || !matches!(phase, Phase::Pregrasp | Phase::Approach) {
             return 1;
         }
         if self.step < self.recheck_at {
+            return 1;
+        }
+        if !self.settled(phase, k) {
+            self.recheck_at = self.step + RECHECK_AFTER;
             return 1;
         }
         let tw = &self.tw;
@@ -528,17 +531,33 @@ impl<'a> TrialRun<'a> {
             self.phys.dt,
             m,
         ) {
-            Some(1) => {
-                // Something is close: a few dt steps before the next (costly) look.
+            // Something is close: a few dt steps before the next (costly) look.
+            Some(1) | None => {
                 self.recheck_at = self.step + RECHECK_AFTER;
                 1
             }
             Some(m) => m,
-            None => {
-                self.near_cylinder = true;
-                1
-            }
         }
+    }
+
+    /// Whether the arm tracks its reference within 0.05 rad (or m) on every joint and the
+    /// cylinder is at rest: nothing has been disturbed.
+    fn settled(&mut self, phase: Phase, k: u64) -> bool {
+        let rb = &self.tw.world.bodies[self.tw.cylinder];
+        if rb.linvel().length() as f64 > free_space::REST_SPEED
+            || rb.angvel().length() as f64 > free_space::REST_SPIN
+        {
+            return false;
+        }
+        read_state(&self.tw, self.arm, &mut self.st);
+        self.ctl
+            .arm(phase, k as f64 * self.phys.dt, &mut self.r_end);
+        let lim = free_space::TRACKING_LIMIT;
+        self.st
+            .q
+            .iter()
+            .zip(&self.r_end.q)
+            .all(|(q, r)| (q - r).abs() <= lim)
     }
 
     /// One physics step of `m` dt from phase step `k`. Targets at the start of the step with
