@@ -1,5 +1,6 @@
 //! Free-space steps: while no arm collider can come near the cylinder or the table top
-//! within the next step, one physics step may cover several `dt` (`physics.free_space_steps`).
+//! within the next step, and the trial is undisturbed (the arm on its reference, the
+//! cylinder at rest), one physics step may cover several `dt` (`physics.free_space_steps`).
 //! Nothing is in contact then, so only the arm's motor tracking sees the longer step; the
 //! cylinder keeps its state through it, and all contact is simulated at `dt`.
 //!
