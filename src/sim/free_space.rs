@@ -35,6 +35,16 @@ pub const REST_SPIN: f64 = 1e-2;
 /// its end then sees the arm settled as with `dt` throughout.
 pub const PREGRASP_SETTLE: f64 = 0.05;
 
+/// The longest free-space step (s), whatever `free_space_steps` × `dt` asks: 8 × 1/240 s is
+/// the longest that was measured to keep the outcomes.
+pub const MAX_STEP: f64 = 8.0 / 240.0;
+
+/// The most `dt` one free-space step may cover: `free_space_steps`, capped at [`MAX_STEP`].
+pub fn max_steps(free_space_steps: usize, dt: f64) -> u64 {
+    let cap = (MAX_STEP / dt + 1e-9).floor().max(1.0) as u64;
+    (free_space_steps as u64).min(cap)
+}
+
 /// PGS iterations of a free-space step, as a multiple of `physics.internal_pgs_iterations`:
 /// the motor constraints are stiffer at a longer step and the arm's dense mass matrix
 /// couples them, so 1× left the base joint lagging by centimetres at the end of fast moves.
@@ -154,5 +164,20 @@ impl FreeSpace {
             }
         }
         Some(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_free_space_step_is_at_most_a_thirtieth_of_a_second() {
+        assert_eq!(max_steps(8, 1.0 / 240.0), 8);
+        assert_eq!(max_steps(16, 1.0 / 240.0), 8);
+        assert_eq!(max_steps(8, 1.0 / 120.0), 4);
+        assert_eq!(max_steps(8, 1.0 / 480.0), 8);
+        assert_eq!(max_steps(1, 1.0 / 240.0), 1);
+        assert_eq!(max_steps(8, 0.05), 1);
     }
 }

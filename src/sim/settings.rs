@@ -125,8 +125,9 @@ pub struct PhysicsSettings {
     /// Free-space step (optional; default 8): before the fingers close, while every arm
     /// collider is farther than `free_space_clearance` from the cylinder and cannot reach
     /// the table, the arm tracks its reference and the cylinder rests (see
-    /// [`crate::sim::free_space`]), one physics step covers up to this many `dt`. Contact is
-    /// always simulated at `dt`; 1 steps everything at `dt`.
+    /// [`crate::sim::free_space`]), one physics step covers up to this many `dt`, and never
+    /// more than 1/30 s (the longest step measured). Contact is always simulated at `dt`; 1
+    /// steps everything at `dt`.
     #[serde(default = "default_free_space_steps")]
     pub free_space_steps: usize,
     /// Distance (m) from the cylinder inside which every step is `dt`, plus what the arm

@@ -512,7 +512,7 @@ impl<'a> TrialRun<'a> {
             }
             _ => left,
         };
-        let m = (self.phys.free_space_steps as u64).min(left);
+        let m = free_space::max_steps(self.phys.free_space_steps, self.phys.dt).min(left);
         if m <= 1 || !matches!(phase, Phase::Pregrasp | Phase::Approach) {
             return 1;
         }
