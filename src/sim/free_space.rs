@@ -45,6 +45,10 @@ pub fn max_steps(free_space_steps: usize, dt: f64) -> u64 {
     (free_space_steps as u64).min(cap)
 }
 
+/// After a look found something close (only `dt` allowed), the next look waits this many
+/// `dt` steps: looks are costly, and `dt` steps are always safe.
+pub const RECHECK_AFTER: u64 = 4;
+
 /// PGS iterations of a free-space step, as a multiple of `physics.internal_pgs_iterations`:
 /// the motor constraints are stiffer at a longer step and the arm's dense mass matrix
 /// couples them, so 1× left the base joint lagging by centimetres at the end of fast moves.

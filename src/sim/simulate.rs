@@ -247,9 +247,6 @@ fn check_inputs(
     Ok(())
 }
 
-/// After a free-space look allowed only one `dt`, the next look waits this many steps.
-const RECHECK_AFTER: u64 = 4;
-
 /// How a trial ended early: its outcome and, when unstable, why.
 type Ending = (Outcome, Option<String>);
 
@@ -520,7 +517,7 @@ impl<'a> TrialRun<'a> {
             return 1;
         }
         if !self.settled(phase, k) {
-            self.recheck_at = self.step + RECHECK_AFTER;
+            self.recheck_at = self.step + free_space::RECHECK_AFTER;
             return 1;
         }
         let tw = &self.tw;
@@ -533,7 +530,7 @@ impl<'a> TrialRun<'a> {
         ) {
             // Something is close: a few dt steps before the next (costly) look.
             Some(1) | None => {
-                self.recheck_at = self.step + RECHECK_AFTER;
+                self.recheck_at = self.step + free_space::RECHECK_AFTER;
                 1
             }
             Some(m) => m,
@@ -580,29 +577,33 @@ impl<'a> TrialRun<'a> {
             &self.r,
             self.ctl.fingers(phase, t),
         );
-        self.tw.world.integration_parameters.dt = (m as f64 * dt) as f32;
-        let pgs = self.phys.internal_pgs_iterations;
-        self.tw
-            .world
-            .integration_parameters
-            .num_internal_pgs_iterations = match m {
-            1 => pgs,
-            _ => pgs * free_space::PGS_FACTOR,
-        };
-        if m > 1 {
-            // Nothing can touch the cylinder in this step: it keeps its state (a resting
-            // cylinder stepped at m dt would settle, creep or roll differently).
-            let rb = &self.tw.world.bodies[self.tw.cylinder];
-            let (pose, v, w) = (*rb.position(), rb.linvel(), rb.angvel());
+        if m == 1 {
             self.tw.world.step();
-            let rb = &mut self.tw.world.bodies[self.tw.cylinder];
-            rb.set_position(pose, false);
-            rb.set_linvel(v, false);
-            rb.set_angvel(w, false);
         } else {
-            self.tw.world.step();
+            self.long_step(m);
         }
         self.step += m;
+    }
+
+    /// One free-space step of `m` dt with [`free_space::PGS_FACTOR`] times the PGS
+    /// iterations; nothing can touch the cylinder in it, so it keeps its state (a resting
+    /// cylinder stepped at m dt would settle, creep or roll differently). The settings of a
+    /// `dt` step are restored after it.
+    fn long_step(&mut self, m: u64) {
+        let params = &mut self.tw.world.integration_parameters;
+        params.dt = (m as f64 * self.phys.dt) as f32;
+        params.num_internal_pgs_iterations =
+            self.phys.internal_pgs_iterations * free_space::PGS_FACTOR;
+        let rb = &self.tw.world.bodies[self.tw.cylinder];
+        let (pose, v, w) = (*rb.position(), rb.linvel(), rb.angvel());
+        self.tw.world.step();
+        let rb = &mut self.tw.world.bodies[self.tw.cylinder];
+        rb.set_position(pose, false);
+        rb.set_linvel(v, false);
+        rb.set_angvel(w, false);
+        let params = &mut self.tw.world.integration_parameters;
+        params.dt = self.phys.dt as f32;
+        params.num_internal_pgs_iterations = self.phys.internal_pgs_iterations;
     }
 
     /// Runaway checks: cylinder and TCP body every step, quarantine reports.

@@ -75,8 +75,6 @@ pub struct TrialWorld {
     pub cylinder: RigidBodyHandle,
     /// The cylinder collider.
     pub cylinder_collider: ColliderHandle,
-    /// The table collider.
-    pub table_collider: ColliderHandle,
     /// The arm.
     pub arm: ArmHandles,
 }
@@ -171,7 +169,7 @@ pub fn build(
         ..PhysicsWorld::default()
     };
     let rule = combine_rule(phys.friction_combine);
-    let table_collider = insert_table(&mut world, spec.table, rule);
+    insert_table(&mut world, spec.table, rule);
     let (cylinder, cylinder_collider) =
         insert_cylinder(&mut world, cyl, phys, spec.cylinder_friction, rule);
     let arm_handles = insert_arm(&mut world, arm, phys, rule);
@@ -197,7 +195,6 @@ pub fn build(
         world,
         cylinder,
         cylinder_collider,
-        table_collider,
         arm: arm_handles,
     }
 }
@@ -207,11 +204,7 @@ const ARM_GROUPS: InteractionGroups =
     InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
 
 /// The table: a fixed cuboid, top face at z = 0.
-fn insert_table(
-    world: &mut PhysicsWorld,
-    t: &TableConfig,
-    rule: CoefficientCombineRule,
-) -> ColliderHandle {
+fn insert_table(world: &mut PhysicsWorld, t: &TableConfig, rule: CoefficientCombineRule) {
     let half_t = 0.5 * t.thickness;
     let table = world
         .bodies
@@ -230,7 +223,7 @@ fn insert_table(
         .friction_combine_rule(rule),
         table,
         &mut world.bodies,
-    )
+    );
 }
 
 /// The cylinder: dynamic (kinematic when held); Rapier cylinders are y-up, so y is rotated
