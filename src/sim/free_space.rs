@@ -112,9 +112,9 @@ impl FreeSpace {
         FreeSpace { parts }
     }
 
-    /// How many `dt` (1..=`max_steps`) the next step may cover, or `None` while an arm piece
-    /// is within `clearance` + [`LEAD_TIME`] × its speed of the cylinder (then the step is
-    /// `dt`). The step is the longest that keeps every piece outside that distance
+    /// How many `dt` (1..=`max_steps`) the next step may cover: 1 while an arm piece is
+    /// within `clearance` + [`LEAD_TIME`] × its speed of the cylinder, else the longest
+    /// step that keeps every piece outside that distance
     /// of the cylinder and [`TABLE_CLEARANCE`] above the table while it moves 1.5 times as
     /// fast as now (its body's speed at its farthest point; towards the table only the
     /// vertical part counts). Boxes bound the table gap and sort out the far cylinder
@@ -126,8 +126,10 @@ impl FreeSpace {
         clearance: f64,
         dt: f64,
         max_steps: u64,
-    ) -> Option<u64> {
-        let cyl = world.colliders.get(cylinder)?;
+    ) -> u64 {
+        let Some(cyl) = world.colliders.get(cylinder) else {
+            return 1;
+        };
         let cyl_box = cyl.compute_aabb();
         let horizon = 1.5 * (max_steps as f64 * dt) as f32;
         // Steps allowed for a gap `d` to stay above `keep` when closed at `speed`.
@@ -157,7 +159,7 @@ impl FreeSpace {
                 let d = parry3d::query::distance(&pose, &*p.shape, cyl.position(), cyl.shape())
                     .map_or(0.0, |d| d.distance);
                 if d < keep {
-                    return None;
+                    return 1;
                 }
                 m = m.min(steps(d, keep, speed));
             }
@@ -167,7 +169,7 @@ impl FreeSpace {
                 break;
             }
         }
-        Some(m)
+        m
     }
 }
 

@@ -529,11 +529,11 @@ impl<'a> TrialRun<'a> {
             m,
         ) {
             // Something is close: a few dt steps before the next (costly) look.
-            Some(1) | None => {
+            1 => {
                 self.recheck_at = self.step + free_space::RECHECK_AFTER;
                 1
             }
-            Some(m) => m,
+            m => m,
         }
     }
 
