@@ -187,6 +187,19 @@ fn malformed_urdf_xml() {
     assert_bad_input(&o, &["robot.urdf", "malformed URDF"]);
 }
 
+/// The shipped Panda with the hand's first collision geometry replaced by a mesh file.
+fn panda_with_hand_mesh(filename: &str) -> String {
+    let urdf = panda_text();
+    let hand = urdf.find("<link name=\"panda_hand\"").unwrap();
+    let geo = hand + urdf[hand..].find("<geometry>").unwrap() + "<geometry>".len();
+    let geo_end = geo + urdf[geo..].find("</geometry>").unwrap();
+    format!(
+        "{}<mesh filename=\"{filename}\"/>{}",
+        &urdf[..geo],
+        &urdf[geo_end..]
+    )
+}
+
 fn panda_text() -> String {
     std::fs::read_to_string(scene("panda.urdf")).unwrap()
 }
@@ -227,15 +240,7 @@ fn unknown_drive_joint() {
 fn missing_mesh_file() {
     let d = tempfile::tempdir().unwrap();
     // Replace the hand's first collision primitive by a mesh that does not exist.
-    let urdf = panda_text();
-    let hand = urdf.find("<link name=\"panda_hand\"").unwrap();
-    let geo = hand + urdf[hand..].find("<geometry>").unwrap() + "<geometry>".len();
-    let geo_end = geo + urdf[geo..].find("</geometry>").unwrap();
-    let broken = format!(
-        "{}<mesh filename=\"package://meshes/collision/hand.obj\"/>{}",
-        &urdf[..geo],
-        &urdf[geo_end..]
-    );
+    let broken = panda_with_hand_mesh("package://meshes/collision/hand.obj");
     let text = with_urdf(d.path(), &broken);
     let o = run_scene_text(&d, &text);
     assert_bad_input(
@@ -255,15 +260,7 @@ fn unsupported_collision_mesh_format() {
     // The 2F-85 ships Collada collision meshes next to its OBJ ones: a .dae is named, not
     // silently dropped geometry.
     std::fs::write(d.path().join("hand.dae"), "<COLLADA/>").unwrap();
-    let urdf = panda_text();
-    let hand = urdf.find("<link name=\"panda_hand\"").unwrap();
-    let geo = hand + urdf[hand..].find("<geometry>").unwrap() + "<geometry>".len();
-    let geo_end = geo + urdf[geo..].find("</geometry>").unwrap();
-    let broken = format!(
-        "{}<mesh filename=\"hand.dae\"/>{}",
-        &urdf[..geo],
-        &urdf[geo_end..]
-    );
+    let broken = panda_with_hand_mesh("hand.dae");
     let text = with_urdf(d.path(), &broken);
     let o = run_scene_text(&d, &text);
     assert_bad_input(

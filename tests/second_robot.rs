@@ -176,19 +176,8 @@ fn the_shared_folder_missing_is_a_clear_error() {
     assert_bad_input(&o, &["ur5e.urdf", "shared/robots"]);
 }
 
-const LINKS: &str = r#"
-  <link name="base"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
-  <link name="l1"><collision><geometry><capsule radius="0.02" length="0.2"/></geometry></collision></link>
-  <link name="l2"><collision><geometry><sphere radius="0.02"/></geometry></collision></link>
-  <link name="l3"><collision><geometry><box size="0.01 0.01 0.02"/></geometry></collision></link>
-  <link name="l4"><collision><geometry><cylinder radius="0.01" length="0.02"/></geometry></collision></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2" rpy="1.57 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-  <joint name="f1" type="prismatic"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.05"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="10" velocity="1"/></joint>
-"#;
-
 fn load(f2: &str) -> Result<RobotModel, String> {
-    let text = format!("<robot name=\"r\">{LINKS}{f2}</robot>");
+    let text = format!("<robot name=\"r\">{CHAIN_LINKS}{CHAIN_J2}{f2}</robot>");
     let path = Path::new("/nonexistent/x.urdf");
     let urdf = parse_urdf(&text, path).map_err(|e| e.to_string())?;
     RobotModel::from_urdf(urdf, path, &chain_config(), &chain_gripper()).map_err(|e| e.to_string())

@@ -161,18 +161,10 @@ fn two_value_sweep_pairs_the_value_runs() {
     assert_eq!(r1["folder"], "values/001_margin=0.01");
     assert_eq!(rows[0]["success_to_failure"], "0");
     assert_eq!(rows[0]["mcnemar_p"], "1.0");
-    let outcome_sum: u64 = [
-        "success",
-        "no_candidate",
-        "unreached",
-        "knocked",
-        "missed",
-        "dropped",
-        "unstable",
-    ]
-    .iter()
-    .map(|o| r1[*o].parse::<u64>().unwrap())
-    .sum();
+    let outcome_sum: u64 = grasp_harness::outcome::Outcome::ALL
+        .iter()
+        .map(|o| r1[o.as_str()].parse::<u64>().unwrap())
+        .sum();
     assert_eq!(outcome_sum, 40);
     // The value folders are normal runs.
     ok(&harness(&["report", "--run", dirs[1].to_str().unwrap()]));

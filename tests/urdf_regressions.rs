@@ -14,25 +14,19 @@ fn cfg() -> RobotConfig {
     chain_config()
 }
 
-const LINKS: &str = r#"
-  <link name="base"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
-  <link name="l1"><collision><geometry><capsule radius="0.02" length="0.2"/></geometry></collision></link>
-  <link name="l2"><collision><geometry><sphere radius="0.02"/></geometry></collision></link>
-  <link name="l3"><collision><geometry><box size="0.01 0.01 0.02"/></geometry></collision></link>
-  <link name="l4"><collision><geometry><cylinder radius="0.01" length="0.02"/></geometry></collision></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-  <joint name="f1" type="prismatic"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.05"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="10" velocity="1"/></joint>
-  <joint name="f2" type="prismatic"><parent link="l2"/><child link="l4"/><origin xyz="0 0 0.05"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="10" velocity="1"/><mimic joint="f1"/></joint>
-"#;
+/// The test chain without its elbow j2 (the tests add their own).
+fn links() -> String {
+    format!("{}{}", common::CHAIN_LINKS, common::CHAIN_F2)
+}
 
 fn load(j2: &str) -> Result<RobotModel, String> {
-    let text = format!("<robot name=\"r\">{LINKS}{j2}</robot>");
+    let text = format!("<robot name=\"r\">{}{j2}</robot>", links());
     let path = Path::new("/nonexistent/x.urdf");
     let urdf = parse_urdf(&text, path).map_err(|e| e.to_string())?;
     RobotModel::from_urdf(urdf, path, &cfg(), &common::chain_gripper()).map_err(|e| e.to_string())
 }
 
-const J2: &str = r#"<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2" rpy="1.57 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>"#;
+const J2: &str = common::CHAIN_J2;
 
 #[test]
 fn the_well_formed_robot_loads() {
@@ -85,7 +79,7 @@ fn an_arm_joint_without_effort_is_an_error() {
 fn a_revolute_drive_is_a_gripper_joint_too() {
     let text = format!(
         "<robot name=\"r\">{}{J2}</robot>",
-        LINKS.replace(
+        links().replace(
             "<joint name=\"f1\" type=\"prismatic\">",
             "<joint name=\"f1\" type=\"revolute\">"
         )
@@ -132,7 +126,8 @@ fn an_unbound_namespace_prefix_is_an_error_not_a_panic() {
 fn undeclared_tool_namespaces_are_declared_and_ignored() {
     // As the UR5e and the 2F-85 ship: `drake:` attributes and elements, never declared.
     let text = format!(
-        "<robot name=\"r\">{LINKS}{}<drake:collision_filter_group name=\"g\"><drake:member link=\"l1\"/></drake:collision_filter_group></robot>",
+        "<robot name=\"r\">{}{}<drake:collision_filter_group name=\"g\"><drake:member link=\"l1\"/></drake:collision_filter_group></robot>",
+        links(),
         J2.replace("velocity=\"1\"/>", "velocity=\"1\" drake:acceleration=\"2.5\"/>")
     );
     let path = Path::new("/nonexistent/x.urdf");

@@ -96,6 +96,27 @@ pub fn chain_config() -> grasp_harness::robot::model::RobotConfig {
     }
 }
 
+/// The small test chain without its elbow j2 and its second finger f2: base -j1- l1, l2 -f1- l3
+/// (a pad), and l4 (the other pad). Tests add `CHAIN_J2` and `CHAIN_F2`, or their own
+/// variants of them, to make the robot of `chain_config()` and `chain_gripper()`.
+pub const CHAIN_LINKS: &str = r#"
+  <link name="base"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="l1"><collision><geometry><capsule radius="0.02" length="0.2"/></geometry></collision></link>
+  <link name="l2"><collision><geometry><sphere radius="0.02"/></geometry></collision></link>
+  <link name="l3"><collision><geometry><box size="0.01 0.01 0.02"/></geometry></collision></link>
+  <link name="l4"><collision><geometry><cylinder radius="0.01" length="0.02"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+  <joint name="f1" type="prismatic"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.05"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="10" velocity="1"/></joint>
+"#;
+
+/// The test chain's elbow: l1 -j2- l2.
+#[allow(dead_code)]
+pub const CHAIN_J2: &str = r#"<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2" rpy="1.57 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>"#;
+
+/// The test chain's second finger: l2 -f2- l4, mimicking f1.
+#[allow(dead_code)]
+pub const CHAIN_F2: &str = r#"<joint name="f2" type="prismatic"><parent link="l2"/><child link="l4"/><origin xyz="0 0 0.05"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="10" velocity="1"/><mimic joint="f1"/></joint>"#;
+
 /// The gripper of the small test chains: drive f1 (f2 mimics it), pads l3 and l4.
 pub fn chain_gripper() -> grasp_harness::robot::gripper::GripperConfig {
     grasp_harness::robot::gripper::GripperConfig {
