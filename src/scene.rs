@@ -152,6 +152,32 @@ pub fn load_str(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedS
     })
 }
 
+/// Scene fields that were renamed or replaced, with what to write instead.
+const RENAMED: &[(&str, &str)] = &[(
+    "physics.finger_max_force",
+    "was replaced by physics.grip_force, the normal force of each pad in N for any gripper \
+     (the drive's force or torque now follows from the linkage)",
+)];
+
+/// The message for a field named in [`RENAMED`], if `path` is one.
+fn renamed(path: &str) -> Option<String> {
+    RENAMED
+        .iter()
+        .find(|(old, _)| *old == path)
+        .map(|(old, new)| format!("`{old}` {new}"))
+}
+
+/// A serde message, or the [`RENAMED`] hint when it is about an unknown field that was
+/// renamed (`section` is the path of the table it was found in).
+fn field_message(section: &str, message: &str) -> String {
+    let unknown = message
+        .strip_prefix("unknown field `")
+        .and_then(|m| m.split('`').next());
+    unknown
+        .and_then(|f| renamed(&format!("{section}.{f}")))
+        .unwrap_or_else(|| one_line(message))
+}
+
 fn parse_with_position(path: &Path, text: &str) -> Result<Scene> {
     let de = toml::Deserializer::new(text);
     serde_path_to_error::deserialize::<_, Scene>(de).map_err(|e| {
@@ -165,7 +191,7 @@ fn parse_with_position(path: &Path, text: &str) -> Result<Scene> {
         if field != "." && !field.is_empty() {
             msg.push_str(&format!("field `{field}`: "));
         }
-        msg.push_str(&one_line(inner.message()));
+        msg.push_str(&field_message(&field, inner.message()));
         scene_err(path, msg)
     })
 }
@@ -189,7 +215,8 @@ fn apply_overrides(path: &Path, text: &str, overrides: &[String]) -> Result<Scen
     serde_path_to_error::deserialize::<_, Scene>(value).map_err(|e| {
         HarnessError::arg("--set", {
             let field = e.path().to_string();
-            format!("field `{field}`: {}", one_line(e.into_inner().message()))
+            let message = field_message(&field, e.into_inner().message());
+            format!("field `{field}`: {message}")
         })
     })
 }
@@ -218,7 +245,8 @@ fn set_path(root: &mut toml::Table, ov: &str) -> Result<()> {
         let here = parts[..=i].join(".");
         if last {
             let existing = table.get(*part).ok_or_else(|| {
-                HarnessError::arg("--set", format!("`{key}`: no field `{here}` in the scene"))
+                let why = renamed(&here).unwrap_or(format!("no field `{here}` in the scene"));
+                HarnessError::arg("--set", format!("`{key}`: {why}"))
             })?;
             let new = coerce(existing, parsed.take().expect("set once"))
                 .map_err(|m| HarnessError::arg("--set", format!("`{key}`: {m}")))?;
@@ -256,6 +284,18 @@ fn coerce(existing: &toml::Value, new: toml::Value) -> std::result::Result<toml:
             Ok(V::Float(s.parse().unwrap_or(f64::NAN)))
         }
         (V::Array(_), V::Array(a)) => Ok(V::Array(a)),
+        // A number for a `{ min, max }` range: the fixed value (see `UniformRange`).
+        (V::Table(t), n @ (V::Float(_) | V::Integer(_)))
+            if t.len() == 2 && t.contains_key("min") && t.contains_key("max") =>
+        {
+            Ok(n)
+        }
+        (V::Table(t), n) if t.len() == 2 && t.contains_key("min") && t.contains_key("max") => Err(
+            format!(
+                "is a range {{ min, max }}; give a number (a fixed value) or set .min and .max (got {})",
+                type_name(&n)
+            ),
+        ),
         (V::Table(_), n) => Err(format!(
             "is a section; set one of its fields instead (got {})",
             type_name(&n)

@@ -11,14 +11,53 @@ use serde::{Deserialize, Serialize};
 
 use crate::validate::{finite, non_negative, positive};
 
-/// A closed interval `[min, max]` sampled uniformly.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A closed interval `[min, max]` sampled uniformly. In a scene, `{ min = a, max = b }`, or a
+/// plain number for a fixed value (`mass = 0.5` is `{ min = 0.5, max = 0.5 }`), which is also
+/// what `--set cylinder.mass=0.5` and `--vary cylinder.mass=...` write.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct UniformRange {
     /// Lower bound (inclusive).
     pub min: f64,
     /// Upper bound (inclusive).
     pub max: f64,
+}
+
+impl<'de> Deserialize<'de> for UniformRange {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Bounds {
+            min: f64,
+            max: f64,
+        }
+        struct RangeVisitor;
+        impl<'de> serde::de::Visitor<'de> for RangeVisitor {
+            type Value = UniformRange;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a table { min, max }")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<UniformRange, E> {
+                Ok(UniformRange { min: v, max: v })
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<UniformRange, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<UniformRange, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<UniformRange, A::Error> {
+                let b = Bounds::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(UniformRange {
+                    min: b.min,
+                    max: b.max,
+                })
+            }
+        }
+        d.deserialize_any(RangeVisitor)
+    }
 }
 
 impl UniformRange {
