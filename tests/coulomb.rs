@@ -1,17 +1,18 @@
-//! The physics passes a law it did not see (issue 14): a parallel grip holds a cylinder of
-//! mass m against gravity when 2 μ F ≥ m g (μ the pad–cylinder friction, F the grip force
-//! per pad). Tested through `grasp-harness sweep`: one deterministic cylinder, the grip
-//! setting swept around the law's threshold, 1 trial per value; the smallest value that
-//! lifts and holds must be within 10 % of the law, every value below 0.9 × the law must slip
-//! and every value above 1.1 × must hold.
+//! The grip obeys Coulomb's law for the force a user sets (issue 19): a parallel grip with
+//! normal force F per pad holds a cylinder of mass m accelerated at a when
+//! 2 μ F ≥ m (g + a). Nothing was tuned to this law, so it tests the physics, through the
+//! command line (`grasp-harness sweep`), one deterministic cylinder per swept value:
 //!
-//! - Panda: `physics.finger_max_force` is the force limit of each finger's prismatic motor,
-//!   so F = finger_max_force and F* = m g / (2 μ).
-//! - UR5e + Robotiq 2F-85 (needs ../shared): `physics.finger_max_force` is the torque τ on
-//!   the revolute `finger_joint`, whose coupling alone drives the linkage. By virtual work
-//!   (the pads move apart by dw when the drive turns by dθ, each by dw/2 against F):
-//!   τ = F |dw/dθ|, so τ* = m g / (2 μ) · |dw/dθ| at the θ where the pad-to-pad width w(θ)
-//!   (`RobotModel::pad_distance`) equals the cylinder's diameter.
+//! - the grip-force law: at each `physics.grip_force` F the masses are swept around
+//!   m* = 2 μ F / (g + a), a the lift's peak acceleration; every mass up to 0.9 m* is lifted
+//!   and held, every mass from 1.1 m* is dropped, the largest one held is within 10 % of m*,
+//!   and the pads' normal force columns (from the contact solver) are within 5 % of F;
+//! - the tug law: a vertical tug at 10 m/s² holds a cylinder of 2 μ F / (1.1 (g + a)) with
+//!   less than 0.05 mm of creep, and lets one of 2 μ F / (0.9 (g + a)) slip.
+//!
+//! Both robots: the Panda (two prismatic fingers, the second a servo of the first) and the
+//! UR5e with the Robotiq 2F-85 (needs ../shared; a linkage whose five followers are coupled to
+//! `finger_joint`, the drive's torque F |dw/dθ| by virtual work).
 
 mod common;
 use common::*;
@@ -25,62 +26,49 @@ const G: f64 = 9.81;
 /// The cylinder of every trial: radius, height (m), on the x axis 0.5 m from the base.
 const RADIUS: f64 = 0.03;
 const HEIGHT: f64 = 0.14;
+/// Peak acceleration of the shipped lift, a minimum-jerk move of 0.10 m in 1.0 s: 10/√3 · D/T².
+const LIFT_ACCEL: f64 = 5.773_502_691_896_258 * 0.10;
 
-/// The grip values of a sweep, as fractions of the law's threshold: coarse far from it,
-/// 2.5 % steps across the ±10 % band. At most 1.4 ×: the Panda's finger motor is
-/// acceleration-based, and on a 60 mm cylinder its PD term asks for no more than about 4.9 N
-/// (finger mass 0.015 kg × finger_kp 1e4 × 0.03 m from `closed`), so above that
-/// finger_max_force no longer sets the grip (rows identical from 4.9 N to 20 N).
-const FRACTIONS: [f64; 13] = [
-    0.5, 0.8, 0.9, 0.95, 0.975, 1.0, 1.025, 1.05, 1.075, 1.1, 1.15, 1.25, 1.4,
-];
-
-/// The law's grip force per pad at the hold threshold, N.
-fn threshold_force(m: f64, mu: f64) -> f64 {
-    m * G / (2.0 * mu)
-}
+/// The masses of a sweep, as fractions of the law's largest mass: coarse far from it, 5 %
+/// steps across the ±10 % band.
+const FRACTIONS: [f64; 9] = [0.5, 0.8, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.4];
 
 /// One swept value's trial.
 #[derive(Debug)]
 struct Trial {
-    value: f64,
+    mass: f64,
     outcome: String,
     lift_dz: Option<f64>,
-    /// `robust_held`, with `[robustness]` on.
+    pad_forces: [Option<f64>; 2],
     robust_held: Option<bool>,
+    robust_creep_mm: Option<f64>,
 }
 
-/// The `--set` arguments that make the scene one deterministic cylinder of mass `m` with
-/// pad–cylinder friction exactly `mu` (both colliders at `mu`, so any combine rule gives it).
-fn cylinder_sets(m: f64, mu: f64) -> Vec<String> {
-    let mut sets = Vec::new();
-    for (field, v) in [
+/// The `--set` arguments for one deterministic cylinder with pad–cylinder friction exactly
+/// `mu` (both colliders at `mu`, so any combine rule gives it) and grip force `force`.
+fn sets(mu: f64, force: f64) -> Vec<String> {
+    let mut sets: Vec<String> = [
         ("radius", RADIUS),
         ("height", HEIGHT),
-        ("mass", m),
         ("distance", 0.5),
         ("bearing_deg", 0.0),
-    ] {
-        sets.push(format!("cylinder.{field}.min={v}"));
-        sets.push(format!("cylinder.{field}.max={v}"));
-    }
+    ]
+    .iter()
+    .map(|(field, v)| format!("cylinder.{field}={v}"))
+    .collect();
     sets.push(format!("cylinder.friction={mu}"));
     sets.push(format!("physics.finger_friction={mu}"));
+    sets.push(format!("physics.grip_force={force}"));
     sets
 }
 
-/// Runs `grasp-harness sweep --vary physics.finger_max_force=values` (1 dynamic trial per
-/// value) on `scene_file` with the cylinder of (m, μ) and `extra` settings; returns the
-/// trials in sweep order.
-fn sweep(scene_file: &Path, m: f64, mu: f64, values: &[f64], extra: &[&str]) -> Vec<Trial> {
+/// Runs `grasp-harness sweep --vary cylinder.mass=masses` (1 dynamic trial per value) on
+/// `scene_file` with `sets` and `extra`; returns the trials in sweep order.
+fn sweep(scene_file: &Path, masses: &[f64], sets: &[String], extra: &[&str]) -> Vec<Trial> {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("sweep");
-    let list: Vec<String> = values.iter().map(|v| format!("{v:.5}")).collect();
-    let vary = format!("physics.finger_max_force={}", list.join(","));
-    let sets: Vec<String> = cylinder_sets(m, mu)
-        .into_iter()
-        .chain(extra.iter().map(|s| s.to_string()))
-        .collect();
+    let list: Vec<String> = masses.iter().map(|v| format!("{v:.5}")).collect();
+    let vary = format!("cylinder.mass={}", list.join(","));
     let mut args = vec![
         "sweep",
         "--quiet",
@@ -95,7 +83,7 @@ fn sweep(scene_file: &Path, m: f64, mu: f64, values: &[f64], extra: &[&str]) -> 
         "--vary",
         &vary,
     ];
-    for s in &sets {
+    for s in sets.iter().map(String::as_str).chain(extra.iter().copied()) {
         args.extend(["--set", s]);
     }
     let o = harness(&args);
@@ -103,90 +91,180 @@ fn sweep(scene_file: &Path, m: f64, mu: f64, values: &[f64], extra: &[&str]) -> 
     let mut r = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
     let h = r.headers().unwrap().clone();
     let col = |n: &str| h.iter().position(|x| x == n).unwrap();
-    let (v, f) = (col("physics.finger_max_force"), col("folder"));
+    let (v, f) = (col("cylinder.mass"), col("folder"));
     r.records()
         .map(|x| {
             let x = x.unwrap();
             let mut t = csv::Reader::from_path(out.join(&x[f]).join("trials.csv")).unwrap();
             let th = t.headers().unwrap().clone();
-            let tcol = |n: &str| th.iter().position(|x| x == n).unwrap();
             let row = t.records().next().unwrap().unwrap();
+            let cell = |n: &str| &row[th.iter().position(|x| x == n).unwrap()];
             Trial {
-                value: x[v].parse().unwrap(),
-                outcome: row[tcol("outcome")].to_string(),
-                lift_dz: row[tcol("lift_dz")].parse().ok(),
-                robust_held: row[tcol("robust_held")].parse().ok(),
+                mass: x[v].parse().unwrap(),
+                outcome: cell("outcome").to_string(),
+                lift_dz: cell("lift_dz").parse().ok(),
+                pad_forces: [
+                    cell("pad1_force").parse().ok(),
+                    cell("pad2_force").parse().ok(),
+                ],
+                robust_held: cell("robust_held").parse().ok(),
+                robust_creep_mm: cell("robust_creep_mm").parse().ok(),
             }
         })
         .collect()
 }
 
 /// The sweep's table, one line per value, for the failure messages and `--nocapture`.
-fn table(label: &str, theory: f64, trials: &[Trial]) -> String {
-    let mut s =
-        format!("{label}: law threshold {theory:.4}\n  value     x law  outcome   lift_dz\n");
+fn table(label: &str, law: f64, trials: &[Trial]) -> String {
+    let mut s = format!("{label}: the law's largest mass {law:.4} kg\n  mass (kg)  x law  outcome   lift_dz   pad forces (N)\n");
     for t in trials {
         let dz = t.lift_dz.map_or("-".to_string(), |d| format!("{:+.4}", d));
+        let f = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.2}"));
         s.push_str(&format!(
-            "  {:<8.4}  {:<5.3}  {:<8}  {dz}\n",
-            t.value,
-            t.value / theory,
-            t.outcome
+            "  {:<9.4}  {:<5.3}  {:<8}  {dz:<8}  {} / {}\n",
+            t.mass,
+            t.mass / law,
+            t.outcome,
+            f(t.pad_forces[0]),
+            f(t.pad_forces[1])
         ));
     }
     s
 }
 
-/// Asserts the law on a sweep around `theory`: the first success within 10 %, every value
-/// below 0.9 × fails, every value above 1.1 × succeeds. Returns the measured threshold.
-fn assert_law(label: &str, theory: f64, trials: &[Trial]) -> f64 {
-    let t = table(label, theory, trials);
+/// The grip-force law on a mass sweep around `law` = 2 μ F / (g + a) at grip force `force`.
+fn assert_law(label: &str, law: f64, force: f64, trials: &[Trial]) {
+    let t = table(label, law, trials);
     eprint!("{t}");
-    let first = trials
-        .iter()
-        .find(|x| x.outcome == "success")
-        .unwrap_or_else(|| panic!("no value holds the cylinder\n{t}"));
-    let ratio = first.value / theory;
-    assert!(
-        (ratio - 1.0).abs() <= 0.1,
-        "Coulomb's law 2 μ F ≥ m g: the measured threshold {:.4} is {:.3} × the law's {theory:.4}, \
-         outside ±10 %\n{t}",
-        first.value,
-        ratio
-    );
     for x in trials {
-        let r = x.value / theory;
-        if r < 0.9 - 1e-9 {
-            assert_ne!(
-                x.outcome, "success",
-                "{:.4} is {r:.3} × the law's threshold and still holds the cylinder\n{t}",
-                x.value
-            );
-        }
-        if r > 1.1 + 1e-9 {
+        let r = x.mass / law;
+        if r <= 0.9 + 1e-9 {
             assert_eq!(
                 x.outcome, "success",
-                "{:.4} is {r:.3} × the law's threshold and does not hold the cylinder\n{t}",
-                x.value
+                "{r:.3} × the law's mass is not held\n{t}"
             );
         }
+        if r >= 1.1 - 1e-9 {
+            assert_eq!(x.outcome, "dropped", "{r:.3} × the law's mass is held\n{t}");
+        }
+        if x.outcome == "success" {
+            for f in x.pad_forces {
+                let f = f.expect("a held cylinder has pad forces");
+                assert!(
+                    (f / force - 1.0).abs() <= 0.05,
+                    "pad normal force {f:.3} N is not within 5 % of grip_force {force} N\n{t}"
+                );
+            }
+        }
     }
-    first.value
+    let held = trials
+        .iter()
+        .filter(|x| x.outcome == "success")
+        .map(|x| x.mass)
+        .fold(0.0, f64::max);
+    assert!(
+        (held / law - 1.0).abs() <= 0.1,
+        "the largest mass held, {held:.4} kg, is {:.3} × the law's {law:.4} kg\n{t}",
+        held / law
+    );
+}
+
+/// Sweeps masses around 2 μ F / (g + a_lift) at each grip force and asserts the law.
+fn grip_force_law(robot: &str, scene_file: &Path, cases: &[(f64, f64)]) {
+    for &(force, mu) in cases {
+        let law = 2.0 * mu * force / (G + LIFT_ACCEL);
+        let masses: Vec<f64> = FRACTIONS.iter().map(|f| f * law).collect();
+        let trials = sweep(scene_file, &masses, &sets(mu, force), &[]);
+        assert_law(
+            &format!("{robot}, F = {force} N, μ = {mu}"),
+            law,
+            force,
+            &trials,
+        );
+    }
 }
 
 #[test]
-fn the_panda_holds_a_cylinder_from_m_g_over_2_mu_on() {
-    for (m, mu) in PAIRS {
-        let theory = threshold_force(m, mu);
-        let values: Vec<f64> = FRACTIONS.iter().map(|f| f * theory).collect();
-        let trials = sweep(&scene("default.toml"), m, mu, &values, &[]);
-        // Below the threshold the cylinder slips out of the pads (it is not missed,
-        // knocked or unreached: the pads did close on it).
-        for x in trials.iter().filter(|x| x.value < 0.9 * theory) {
-            assert_eq!(x.outcome, "dropped", "{x:?}");
-        }
-        assert_law(&format!("Panda, m = {m} kg, μ = {mu}"), theory, &trials);
+fn the_panda_holds_what_its_grip_force_holds_by_coulomb() {
+    grip_force_law(
+        "Panda",
+        &scene("default.toml"),
+        &[(5.0, 0.3), (10.0, 0.3), (20.0, 0.3)],
+    );
+}
+
+#[test]
+fn the_2f85_holds_what_its_grip_force_holds_by_coulomb() {
+    if shared().is_none() {
+        return;
     }
+    // 20 and 40 N are in the 2F-85's rated range (20-235 N); 10 N below it.
+    grip_force_law(
+        "UR5e + 2F-85",
+        &scene("ur5e-2f85.toml"),
+        &[(10.0, 0.3), (20.0, 0.3), (40.0, 0.15)],
+    );
+}
+
+/// A vertical tug at 10 m/s² (`[robustness]`, one tug, lost when the cylinder slips 2 mm in
+/// the pads) on the cylinders 1.1 and 0.9 times inside the law at grip force `force`.
+fn tug_law(robot: &str, scene_file: &Path, force: f64, mu: f64) {
+    let a = 10.0;
+    let limit = 2.0 * mu * force / (G + a);
+    let masses = [limit / 1.1, limit / 0.9];
+    let extra = [
+        "robustness.enabled=true",
+        "robustness.directions=[[0.0, 0.0, 1.0]]",
+        "robustness.accelerations=[10.0]",
+        "robustness.slip_limit=0.002",
+    ];
+    let trials = sweep(scene_file, &masses, &sets(mu, force), &extra);
+    let t = table(
+        &format!("{robot} pulled up at {a} m/s², F = {force} N, μ = {mu}"),
+        limit,
+        &trials,
+    );
+    eprint!("{t}");
+    for x in &trials {
+        eprintln!(
+            "  mass {:.4}: held {:?}, creep {:?} mm",
+            x.mass, x.robust_held, x.robust_creep_mm
+        );
+    }
+    let (hold, slip) = (&trials[0], &trials[1]);
+    assert_eq!(hold.outcome, "success", "{t}");
+    assert_eq!(
+        hold.robust_held,
+        Some(true),
+        "1.1 × inside the law: not held\n{t}"
+    );
+    let creep = hold.robust_creep_mm.expect("a tugged trial has its creep");
+    assert!(
+        creep <= 0.05,
+        "held, but crept {creep:.4} mm in one tug (> 0.05)\n{t}"
+    );
+    assert_eq!(
+        slip.outcome, "success",
+        "0.9 ×: the lift itself must hold\n{t}"
+    );
+    assert_eq!(
+        slip.robust_held,
+        Some(false),
+        "0.9 × inside the law: still held\n{t}"
+    );
+}
+
+#[test]
+fn the_panda_holds_a_tug_inside_the_law_and_lets_one_outside_it_slip() {
+    tug_law("Panda", &scene("default.toml"), 20.0, 0.3);
+}
+
+#[test]
+fn the_2f85_holds_a_tug_inside_the_law_and_lets_one_outside_it_slip() {
+    if shared().is_none() {
+        return;
+    }
+    tug_law("UR5e + 2F-85", &scene("ur5e-2f85.toml"), 20.0, 0.3);
 }
 
 /// The 2F-85's drive angle θ where the pads are `width` apart (arm at home), and dw/dθ there
@@ -210,15 +288,6 @@ fn width_slope(model: &RobotModel, width: f64) -> (f64, f64) {
     let h = 1e-4;
     (theta, (w(theta + h) - w(theta - h)) / (2.0 * h))
 }
-
-/// The law's drive torque at the hold threshold for the 2F-85: τ* = m g / (2 μ) · |dw/dθ|.
-fn threshold_torque(model: &RobotModel, m: f64, mu: f64) -> f64 {
-    let (_, slope) = width_slope(model, 2.0 * RADIUS);
-    threshold_force(m, mu) * slope.abs()
-}
-
-/// The (m, μ) pairs of both robots' tests.
-const PAIRS: [(f64, f64); 3] = [(0.3, 0.9), (0.3, 0.5), (0.6, 0.9)];
 
 fn ur5e_model() -> RobotModel {
     let s = grasp_harness::scene::load(&scene("ur5e-2f85.toml"), &[]).unwrap();
@@ -265,94 +334,4 @@ fn the_2f85_pads_close_parallel_by_half_the_width_each() {
             slope.abs() / 2.0
         );
     }
-}
-
-#[test]
-fn the_2f85_holds_a_cylinder_from_its_virtual_work_torque_on() {
-    if shared().is_none() {
-        return;
-    }
-    let model = ur5e_model();
-    for (m, mu) in PAIRS {
-        let theory = threshold_torque(&model, m, mu);
-        let values: Vec<f64> = FRACTIONS.iter().map(|f| f * theory).collect();
-        // The linkage closes at a speed proportional to the drive torque (about 1.7 rad/s
-        // per N·m), so at 0.08 N·m it needs 2 s to reach a 60 mm cylinder: the close phase
-        // is 2.5 s instead of 0.5 s, or the low torques would be `missed`, not slips.
-        let trials = sweep(
-            &scene("ur5e-2f85.toml"),
-            m,
-            mu,
-            &values,
-            &["motion.close=2.5"],
-        );
-        for x in trials.iter().filter(|x| x.value < 0.9 * theory) {
-            assert_eq!(x.outcome, "dropped", "{x:?}");
-        }
-        assert_law(
-            &format!("UR5e + 2F-85, m = {m} kg, μ = {mu} (N·m)"),
-            theory,
-            &trials,
-        );
-    }
-}
-
-/// A sweep around `theory` with the robustness phase pulling the held cylinder straight up
-/// at peak acceleration `a`, once; a trial counts as a success when the cylinder slipped
-/// less than 2 mm in the pads during the tug (below the law it slides 2–10 mm in that one
-/// tug, above 1.1 × the law under 0.5 mm).
-fn vertical_pull(
-    scene_file: &Path,
-    m: f64,
-    mu: f64,
-    a: f64,
-    theory: f64,
-    extra: &[&str],
-) -> Vec<Trial> {
-    let values: Vec<f64> = FRACTIONS.iter().map(|f| f * theory).collect();
-    let accel = format!("robustness.accelerations=[{a:.1}]");
-    let mut sets = vec![
-        "robustness.enabled=true",
-        "robustness.directions=[[0.0, 0.0, 1.0]]",
-        accel.as_str(),
-        "robustness.slip_limit=0.002",
-    ];
-    sets.extend(extra);
-    sweep(scene_file, m, mu, &values, &sets)
-        .into_iter()
-        .map(|t| Trial {
-            outcome: match t.robust_held {
-                Some(true) => "success".into(),
-                Some(false) => "slipped".into(),
-                None => format!("{} (not tugged)", t.outcome),
-            },
-            ..t
-        })
-        .collect()
-}
-
-/// Pulled up at a, the grip must carry m (g + a): F* = m (g + a) / (2 μ).
-#[test]
-fn the_panda_holds_a_vertical_pull_from_m_g_plus_a_over_2_mu_on() {
-    for (m, mu, a) in [(0.3, 0.9, 5.0), (0.3, 0.9, 10.0), (0.3, 0.5, 2.0)] {
-        let theory = m * (G + a) / (2.0 * mu);
-        let trials = vertical_pull(&scene("default.toml"), m, mu, a, theory, &[]);
-        let label = format!("Panda pulled up at {a} m/s², m = {m} kg, μ = {mu}");
-        assert_law(&label, theory, &trials);
-    }
-}
-
-/// The 2F-85 pulled up at a: τ* = m (g + a) / (2 μ) · |dw/dθ| (the static τ* × (g + a)/g).
-#[test]
-fn the_2f85_holds_a_vertical_pull_from_its_virtual_work_torque_on() {
-    if shared().is_none() {
-        return;
-    }
-    let model = ur5e_model();
-    let (m, mu, a) = (0.3, 0.9, 5.0);
-    let theory = threshold_torque(&model, m, mu) * (G + a) / G;
-    let ur = scene("ur5e-2f85.toml");
-    let trials = vertical_pull(&ur, m, mu, a, theory, &["motion.close=2.5"]);
-    let label = format!("UR5e + 2F-85 pulled up at {a} m/s², m = {m} kg, μ = {mu} (N·m)");
-    assert_law(&label, theory, &trials);
 }

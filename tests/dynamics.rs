@@ -221,6 +221,7 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
             &cyl,
             pre,
             grasp,
+            ctx.scene.physics.dt,
             Stop::NEVER,
         )
         .unwrap();

@@ -378,9 +378,20 @@ impl RobotModel {
     /// World poses of every link at arm configuration `q` and gripper drive value `g`
     /// (every `<mimic>` follower at its multiplier · g + offset).
     pub fn link_poses(&self, q: &[f64], g: f64) -> Vec<Isometry3<f64>> {
+        self.link_poses_drive_shifted(q, g, 0.0)
+    }
+
+    /// [`Self::link_poses`] with the gripper's drive joint alone moved on by `shift`
+    /// (its followers stay at their values for `g`).
+    pub fn link_poses_drive_shifted(&self, q: &[f64], g: f64, shift: f64) -> Vec<Isometry3<f64>> {
+        let drive = self.gripper.joints.first().map(|j| j.link);
         let mut out: Vec<Isometry3<f64>> = Vec::with_capacity(self.links.len());
-        for link in &self.links {
-            let local = Self::joint_transform(link, q, g);
+        for (i, link) in self.links.iter().enumerate() {
+            let local = if Some(i) == drive {
+                Self::joint_transform(link, q, g + shift)
+            } else {
+                Self::joint_transform(link, q, g)
+            };
             let pose = match (link.parent, &self.base) {
                 (Some(p), _) => out[p] * local,
                 (None, Some(base)) => base * local,
@@ -394,7 +405,12 @@ impl RobotModel {
     /// The least distance between the two pads' collision shapes at arm configuration `q`
     /// and drive value `g` (0 when they touch or overlap).
     pub fn pad_distance(&self, q: &[f64], g: f64) -> f64 {
-        let poses = self.link_poses(q, g);
+        self.pad_distance_drive_shifted(q, g, 0.0)
+    }
+
+    /// [`Self::pad_distance`] with the drive joint alone moved on by `shift`.
+    pub fn pad_distance_drive_shifted(&self, q: &[f64], g: f64, shift: f64) -> f64 {
+        let poses = self.link_poses_drive_shifted(q, g, shift);
         let placed = |l: usize| {
             let p = crate::geometry::to_pose(&poses[l]);
             self.links[l]

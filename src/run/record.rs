@@ -234,6 +234,13 @@ columns! {
     robust_slip_mm => dynamic.robust_slip_mm,
     robust_held => dynamic.robust_held,
     robust_max_accel => dynamic.robust_max_accel,
+    pad1_force => dynamic.pad1_force,
+    pad2_force => dynamic.pad2_force,
+    pad1_force_min => dynamic.pad1_force_min,
+    pad2_force_min => dynamic.pad2_force_min,
+    robust_creep_mm => dynamic.robust_creep_mm,
+    robust_accel_dev => dynamic.robust_accel_dev,
+    robust_not_done => dynamic.robust_not_done,
 }
 
 // Columns seen while reading a row are tracked in a u64.
@@ -342,7 +349,7 @@ mod tests {
 
     /// The header of `trials.csv`: the columns before the dynamic ones moved into
     /// [`DynamicColumns`], in the same order, then the robustness columns.
-    const HEADER: &str = "trial,seed,cyl_x,cyl_y,cyl_z,axis_x,axis_y,axis_z,radius,height,mass,candidate,candidate_kind,theta,standoff,candidates_tried,reject_ik,reject_limits,reject_table,reject_cylinder,reject_self,ik_iterations,ik_pos_err,ik_rot_err,reach_err,cyl_shift_before_close,cyl_tilt_before_close,contacts_after_close,contacts_after_hold,lift_dz,outcome,sim_steps,reach_rot_err,finger_gap_after_hold,unstable_reason,robust_slip_mm,robust_held,robust_max_accel\n";
+    const HEADER: &str = "trial,seed,cyl_x,cyl_y,cyl_z,axis_x,axis_y,axis_z,radius,height,mass,candidate,candidate_kind,theta,standoff,candidates_tried,reject_ik,reject_limits,reject_table,reject_cylinder,reject_self,ik_iterations,ik_pos_err,ik_rot_err,reach_err,cyl_shift_before_close,cyl_tilt_before_close,contacts_after_close,contacts_after_hold,lift_dz,outcome,sim_steps,reach_rot_err,finger_gap_after_hold,unstable_reason,robust_slip_mm,robust_held,robust_max_accel,pad1_force,pad2_force,pad1_force_min,pad2_force_min,robust_creep_mm,robust_accel_dev,robust_not_done\n";
 
     fn simulated() -> TrialRecord {
         let mut r = blank();
@@ -368,6 +375,13 @@ mod tests {
             robust_slip_mm: Some(0.25),
             robust_held: Some(false),
             robust_max_accel: Some(10.0),
+            pad1_force: Some(19.75),
+            pad2_force: Some(20.5),
+            pad1_force_min: Some(0.0),
+            pad2_force_min: Some(1e-3),
+            robust_creep_mm: Some(0.01),
+            robust_accel_dev: Some(0.03),
+            robust_not_done: Some(2),
         };
         r.unstable_reason = Some("step 3 (close): cylinder: speed 21.000 m/s > 20, \"x\"".into());
         r

@@ -227,8 +227,10 @@ fn verdict(reproduced: bool, recorded: &TrialRecord) -> String {
     }
 }
 
-/// Writes the per-step samples as CSV: step, time, phase, joint positions, finger
-/// positions, TCP and cylinder poses (position, quaternion w x y z), finger contacts.
+/// Writes the per-step samples as CSV: step, time, phase, joint positions and their
+/// references (the motor targets of the step), finger
+/// positions, TCP and cylinder poses (position, quaternion w x y z), finger contacts, the
+/// pads' normal forces (N) and whether each pad is stuck to the cylinder.
 fn write_trajectory(path: &Path, samples: &[StepSample]) -> Result<()> {
     let mut out = String::new();
     let n = samples.first().map_or(0, |s| s.q.len());
@@ -236,10 +238,13 @@ fn write_trajectory(path: &Path, samples: &[StepSample]) -> Result<()> {
     for i in 0..n {
         let _ = write!(out, ",q{i}");
     }
-    out.push_str(",finger0,finger1,tcp_x,tcp_y,tcp_z,tcp_qw,tcp_qx,tcp_qy,tcp_qz,cyl_x,cyl_y,cyl_z,cyl_qw,cyl_qx,cyl_qy,cyl_qz,finger_contacts\n");
+    for i in 0..n {
+        let _ = write!(out, ",q_ref{i}");
+    }
+    out.push_str(",finger0,finger1,tcp_x,tcp_y,tcp_z,tcp_qw,tcp_qx,tcp_qy,tcp_qz,cyl_x,cyl_y,cyl_z,cyl_qw,cyl_qx,cyl_qy,cyl_qz,finger_contacts,pad1_force,pad2_force,pad1_stuck,pad2_stuck\n");
     for s in samples {
         let _ = write!(out, "{},{},{}", s.step, s.time, s.phase);
-        for q in &s.q {
+        for q in s.q.iter().chain(&s.q_ref) {
             let _ = write!(out, ",{q}");
         }
         let tq = s.tcp.rotation.quaternion();
@@ -248,7 +253,7 @@ fn write_trajectory(path: &Path, samples: &[StepSample]) -> Result<()> {
         let cp = s.cylinder.translation.vector;
         let _ = writeln!(
             out,
-            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.fingers[0],
             s.fingers[1],
             tp.x,
@@ -265,7 +270,11 @@ fn write_trajectory(path: &Path, samples: &[StepSample]) -> Result<()> {
             cq.i,
             cq.j,
             cq.k,
-            s.finger_contacts
+            s.finger_contacts,
+            s.pad_forces[0],
+            s.pad_forces[1],
+            s.pads_stuck[0],
+            s.pads_stuck[1],
         );
     }
     let mut f = std::fs::File::create(path).map_err(|e| HarnessError::io(path, "creating", e))?;

@@ -115,6 +115,7 @@ impl DynamicsContext {
             cyl,
             pre,
             grasp,
+            scene.physics.dt,
             stop,
         )?;
         let res = simulate(

@@ -12,6 +12,7 @@ use crate::error::Result;
 use crate::robot::gripper::Mimic;
 use crate::robot::model::{JointKind, RobotModel};
 use crate::robot::urdf::urdf_err;
+use crate::sim::grip::WidthSlope;
 
 /// Everything derived once from a [`RobotModel`]: the loaded Rapier robot (shapes shared),
 /// indices of the named joints and links, and motor efforts. Cloned into each trial world.
@@ -38,6 +39,11 @@ pub struct PreparedArm {
     pub(crate) n_arm: usize,
     /// How the pad-to-pad width is read after the hold.
     pub(crate) gap: GapRule,
+    /// How the pad-to-pad width changes with the drive, every follower moving with it: the
+    /// grip force's lever through the whole linkage.
+    pub(crate) width_slope: WidthSlope,
+    /// ... with the drive moving alone (the followers held, as `servo` holds them).
+    pub(crate) drive_slope: WidthSlope,
 }
 
 /// How the pad-to-pad width of the gripper is read in the physics world.
@@ -408,6 +414,7 @@ impl PreparedArm {
             })
             .collect::<Result<Vec<_>>>()?;
         let pad_link_ids = index.pad_links()?;
+        let gap = gap_rule(model);
         let (tcp_link_id, tcp_local) = index.tcp()?;
         let arm_prismatic = model
             .arm_joint_links
@@ -424,7 +431,9 @@ impl PreparedArm {
             pad_link_ids,
             tcp_link_id,
             tcp_local,
-            gap: gap_rule(model),
+            gap,
+            width_slope: WidthSlope::of(model, matches!(gap, GapRule::Linear { .. }), false),
+            drive_slope: WidthSlope::of(model, matches!(gap, GapRule::Linear { .. }), true),
         })
     }
 

@@ -3,8 +3,8 @@
 
 use rapier3d::prelude::PhysicsWorld;
 
+use crate::sim::grip::{GripCommand, GripDrive};
 use crate::sim::motion::{min_jerk, MotionConfig, MotionPlan};
-use crate::sim::settings::PhysicsSettings;
 use crate::sim::world::ArmHandles;
 
 /// The phases of one trial, in order.
@@ -83,6 +83,13 @@ pub fn waypoints(wps: &[Vec<f64>], t: f64, duration: f64, out: &mut JointRef) {
     }
     let seg = duration / (n - 1) as f64;
     let x = (t.max(0.0) / seg).min((n - 1) as f64);
+    // A time on a waypoint (t = k·seg in floating point) starts segment k: rounded down to
+    // k − 1 with f ≈ 1 it would feed forward the previous segment's velocity for a step.
+    let x = if (x - x.round()).abs() < 1e-9 {
+        x.round()
+    } else {
+        x
+    };
     let k = (x.floor() as usize).min(n - 2);
     let f = x - k as f64;
     for (a, b) in wps[k].iter().zip(&wps[k + 1]) {
@@ -91,21 +98,16 @@ pub fn waypoints(wps: &[Vec<f64>], t: f64, duration: f64, out: &mut JointRef) {
     }
 }
 
-/// Arm and finger targets for the phase at time `t` since the phase began.
+/// Arm targets and the gripper's command for the phase at time `t` since the phase began.
 pub struct Controller<'a> {
     plan: &'a MotionPlan,
     dur: &'a MotionConfig,
-    finger_speed: f64,
 }
 
 impl<'a> Controller<'a> {
     /// A controller for this plan.
-    pub fn new(plan: &'a MotionPlan, dur: &'a MotionConfig, phys: &PhysicsSettings) -> Self {
-        Controller {
-            plan,
-            dur,
-            finger_speed: phys.finger_speed,
-        }
+    pub fn new(plan: &'a MotionPlan, dur: &'a MotionConfig) -> Self {
+        Controller { plan, dur }
     }
 
     /// Arm reference at phase time `t`.
@@ -127,49 +129,37 @@ impl<'a> Controller<'a> {
         ((t / (2.0 * r.move_time)) as usize).min(r.tugs.len().saturating_sub(1))
     }
 
-    /// The tug at robust-phase time `t`: minimum-jerk out to its far end, then back to the
+    /// The tug at robust-phase time `t`: along its straight line out, then back to the
     /// lifted configuration; after the last tug, hold there.
     fn tug(&self, t: f64, out: &mut JointRef) {
-        let (r, lifted) = (&self.plan.robust, &self.plan.lift[self.plan.lift.len() - 1]);
+        let r = &self.plan.robust;
         let k = self.tug_index(t);
         let local = t - 2.0 * r.move_time * k as f64;
-        let far = &r.tugs[k].out;
+        let tug = &r.tugs[k];
         if local < r.move_time {
-            min_jerk_move(lifted, far, local, r.move_time, out);
+            waypoints(&tug.out, local, r.move_time, out);
         } else {
-            min_jerk_move(
-                far,
-                lifted,
-                (local - r.move_time).min(r.move_time),
-                r.move_time,
-                out,
-            );
+            waypoints(&tug.back, local - r.move_time, r.move_time, out);
         }
     }
 
-    /// Gripper drive reference (position, velocity) at phase time `t`: open until the
-    /// close phase, then moving at `finger_speed` towards the closed value and staying there.
-    pub fn fingers(&self, phase: Phase, t: f64) -> (f64, f64) {
-        let (open, closed) = (self.plan.gripper_open, self.plan.gripper_closed);
-        // -1 when closing lowers the drive value (the Panda), +1 when it raises it.
-        let dir = if closed < open { -1.0 } else { 1.0 };
+    /// What the gripper does in `phase`: held open until the close phase, then grasping.
+    pub fn grip(&self, phase: Phase) -> GripCommand {
         match phase {
-            Phase::Pregrasp | Phase::Approach => (open, 0.0),
-            Phase::Close => {
-                let x = open + dir * self.finger_speed * t;
-                if (closed - x) * dir > 0.0 {
-                    (x, dir * self.finger_speed)
-                } else {
-                    (closed, 0.0)
-                }
-            }
-            Phase::Lift | Phase::Hold | Phase::Robust => (closed, 0.0),
+            Phase::Pregrasp | Phase::Approach => GripCommand::Open,
+            Phase::Close | Phase::Lift | Phase::Hold | Phase::Robust => GripCommand::Grasp,
         }
     }
 }
 
-/// Writes motor targets into the arm multibody's joints.
-pub fn apply(world: &mut PhysicsWorld, arm: &ArmHandles, r: &JointRef, finger: (f64, f64)) {
+/// Writes the arm's motor targets and the gripper's command into the arm multibody.
+pub fn apply(
+    world: &mut PhysicsWorld,
+    arm: &ArmHandles,
+    r: &JointRef,
+    grip: &GripDrive,
+    cmd: GripCommand,
+) {
     let Some((mb, _)) = world.multibody_joints.get_mut(arm.multibody) else {
         return;
     };
@@ -181,11 +171,5 @@ pub fn apply(world: &mut PhysicsWorld, arm: &ArmHandles, r: &JointRef, finger: (
             m.target_vel = r.qd[k] as f32;
         }
     }
-    for g in &arm.gripper {
-        if let Some(link) = mb.link_mut(g.link) {
-            let m = &mut link.joint.data.motors[g.axis as usize];
-            m.target_pos = g.mimic.value(finger.0) as f32;
-            m.target_vel = (g.mimic.multiplier * finger.1) as f32;
-        }
-    }
+    grip.apply(mb, &arm.gripper, cmd);
 }

@@ -28,15 +28,25 @@ pub struct MotionConfig {
     pub hold: f64,
     /// Lift height, metres.
     pub lift_height: f64,
-    /// Joint waypoints (IK solves) along each straight TCP line.
+    /// Joint waypoints (IK solves) along each straight TCP line; 0: one per physics step
+    /// (the shipped scenes), so the joint reference follows the line's minimum-jerk profile
+    /// without the velocity steps of linear interpolation between sparse waypoints.
     pub line_waypoints: usize,
 }
 
-/// Most IK waypoints a straight TCP line may have (`motion.line_waypoints`): each is an IK
-/// solve in every dynamic trial.
+/// Most IK waypoints a straight TCP line may have when set (`motion.line_waypoints`): each
+/// is an IK solve in every dynamic trial.
 pub const MAX_LINE_WAYPOINTS: usize = 1000;
 
 impl MotionConfig {
+    /// Waypoints along a straight line of `duration` s at physics step `dt`.
+    pub fn waypoints_over(&self, duration: f64, dt: f64) -> usize {
+        match self.line_waypoints {
+            0 => ((duration / dt).round() as usize).max(1) + 1,
+            n => n,
+        }
+    }
+
     /// Checks the durations, the lift height and the waypoint count (2..=[`MAX_LINE_WAYPOINTS`]);
     /// messages name `motion.*`.
     pub fn validate(&self) -> Result<(), String> {
@@ -46,11 +56,10 @@ impl MotionConfig {
         non_negative("motion.lift", self.lift)?;
         non_negative("motion.hold", self.hold)?;
         non_negative("motion.lift_height", self.lift_height)?;
-        if self.line_waypoints < 2 {
-            return Err(format!(
-                "motion.line_waypoints: must be >= 2, got {}",
-                self.line_waypoints
-            ));
+        if self.line_waypoints == 1 {
+            return Err(
+                "motion.line_waypoints: must be 0 (one per physics step) or >= 2, got 1".into(),
+            );
         }
         at_most(
             "motion.line_waypoints",
@@ -84,8 +93,13 @@ pub struct MotionPlan {
 /// The tugs of a trial with the timing and loss rule they are run with.
 #[derive(Clone, Debug, Default)]
 pub struct RobustPlan {
-    /// The tugs, in order.
+    /// The tugs, in order, up to the first whose path IK failed.
     pub tugs: Vec<Tug>,
+    /// Whether a tug's path IK failed, which cut the sequence short there (the tugs after
+    /// it are not planned): the trial is then not robust, whatever the tugs before did.
+    pub cut_short: bool,
+    /// Tugs the section asks for (directions × accelerations).
+    pub planned: usize,
     /// Duration of each half of a tug, s.
     pub move_time: f64,
     /// Slip (m) at which the cylinder counts as lost.
@@ -105,13 +119,30 @@ pub fn min_jerk(tau: f64) -> (f64, f64) {
     (s, ds)
 }
 
-/// Joint waypoints for a straight TCP line from `from` to `to` (same orientation), equally
-/// spaced in time with min-jerk spacing along the line, each IK solve warm-started from the
-/// previous one. The first waypoint is `q_from`, the last `q_to` when given. A waypoint that
-/// does not solve is interpolated in joint space between its neighbours' solutions.
-/// `Err(Stopped)` once `stop` is requested (checked per waypoint and inside each solve).
+/// IK residuals of every waypoint along a straight TCP line (m, rad): the scene's 1 mm
+/// acceptance tolerance would let the reference jump by up to 1 mm from one waypoint to the
+/// next, 57 m/s² at one waypoint per 1/240 s step; at 1 µm a tug's measured peak TCP
+/// acceleration is within a few per cent of the nominal.
+pub const PATH_POS_TOL: f64 = 1e-6;
+/// See [`PATH_POS_TOL`].
+pub const PATH_ROT_TOL: f64 = 1e-6;
+
+/// The IK settings of path following: the scene's, with the path tolerances.
+pub fn path_ik(ik: &IkParams) -> IkParams {
+    IkParams {
+        pos_tol: PATH_POS_TOL,
+        rot_tol: PATH_ROT_TOL,
+        ..ik.clone()
+    }
+}
+
+/// IK solutions along a straight TCP line from `from` to `to` (same orientation): `n`
+/// waypoints equally spaced in time with min-jerk spacing along the line, each solve
+/// warm-started from the last solved one. The first is `q_from`, the last `q_to` when given;
+/// `None` where the solve failed. `Err(Stopped)` once `stop` is requested (checked per
+/// waypoint and inside each solve).
 #[allow(clippy::too_many_arguments)]
-pub fn line_waypoints(
+pub fn solve_line(
     robot: &RobotModel,
     n: usize,
     ik: &IkParams,
@@ -120,7 +151,7 @@ pub fn line_waypoints(
     q_from: &[f64],
     q_to: Option<&[f64]>,
     stop: Stop,
-) -> Result<Vec<Vec<f64>>, Stopped> {
+) -> Result<Vec<Option<Vec<f64>>>, Stopped> {
     let mut out: Vec<Option<Vec<f64>>> = Vec::with_capacity(n);
     out.push(Some(q_from.to_vec()));
     let mut prev = q_from.to_vec();
@@ -145,6 +176,23 @@ pub fn line_waypoints(
             Err(_) => out.push(None),
         }
     }
+    Ok(out)
+}
+
+/// Joint waypoints for a straight TCP line ([`solve_line`]); a waypoint that does not solve
+/// is interpolated in joint space between its neighbours' solutions.
+#[allow(clippy::too_many_arguments)]
+pub fn line_waypoints(
+    robot: &RobotModel,
+    n: usize,
+    ik: &IkParams,
+    from: &Isometry3<f64>,
+    to: &Isometry3<f64>,
+    q_from: &[f64],
+    q_to: Option<&[f64]>,
+    stop: Stop,
+) -> Result<Vec<Vec<f64>>, Stopped> {
+    let out = solve_line(robot, n, ik, from, to, q_from, q_to, stop)?;
     // Fill unsolved waypoints by joint interpolation between solved neighbours.
     let solved: Vec<usize> = (0..out.len()).filter(|&i| out[i].is_some()).collect();
     let mut filled = Vec::with_capacity(out.len());
@@ -175,7 +223,7 @@ pub fn line_waypoints(
 
 /// The motion plan of an accepted candidate: home → pre-grasp → straight approach to the
 /// grasp → straight lift by `motion.lift_height` in world z → the `robust` tugs, if on.
-/// `Err(Stopped)` once `stop` is requested.
+/// Tug waypoints are `dt` apart (one per physics step). `Err(Stopped)` once `stop` is requested.
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
     robot: &RobotModel,
@@ -186,24 +234,29 @@ pub fn plan(
     cyl: &Cylinder,
     pre: &IkSolution,
     grasp: &IkSolution,
+    dt: f64,
     stop: Stop,
 ) -> Result<MotionPlan, Stopped> {
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
+    let ik = &path_ik(ik);
+    // The line ends on its own solution at the grasp pose, within the candidate's tolerance
+    // of the grasp solution checked for clearance (forcing that one would jump up to 1 mm
+    // in the last step).
     let approach = line_waypoints(
         robot,
-        motion.line_waypoints,
+        motion.waypoints_over(motion.approach, dt),
         ik,
         &pre_tcp,
         &grasp_tcp,
         &pre.q,
-        Some(&grasp.q),
+        None,
         stop,
     )?;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
     let lift = line_waypoints(
         robot,
-        motion.line_waypoints,
+        motion.waypoints_over(motion.lift, dt),
         ik,
         &grasp_tcp,
         &lift_tcp,
@@ -212,14 +265,20 @@ pub fn plan(
         stop,
     )?;
     let lifted_q = lift.last().expect("a waypoint");
-    let tugs = if cyl.held {
-        Vec::new()
+    let (tugs, cut_short) = if cyl.held {
+        (Vec::new(), false)
     } else {
-        plan_tugs(robot, robust, ik, &lift_tcp, lifted_q, stop)?
+        plan_tugs(robot, robust, ik, &lift_tcp, lifted_q, dt, stop)?
     };
     Ok(MotionPlan {
         robust: RobustPlan {
             tugs,
+            cut_short,
+            planned: if robust.enabled && !cyl.held {
+                robust.directions.len() * robust.accelerations.len()
+            } else {
+                0
+            },
             move_time: robust.move_time,
             slip_limit: robust.slip_limit,
         },

@@ -8,8 +8,9 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::robot::ik::{self, IkParams};
+use crate::robot::ik::IkParams;
 use crate::robot::model::RobotModel;
+use crate::sim::motion::solve_line;
 use crate::stop::{Stop, Stopped};
 use crate::validate::{finite, positive};
 
@@ -92,52 +93,69 @@ impl RobustConfig {
     pub fn duration(&self, n: usize) -> f64 {
         2.0 * self.move_time * n as f64
     }
+
+    /// Physics steps of `dt` in each half of a tug (at least 1).
+    pub fn steps(&self, dt: f64) -> u64 {
+        ((self.move_time / dt).round() as u64).max(1)
+    }
 }
 
-/// One planned tug: its peak acceleration, direction and the arm configuration at its far
-/// end (the move starts and ends at the lifted configuration).
+/// One planned tug: its peak acceleration, direction and the joint waypoints of its two
+/// straight TCP moves, one physics step apart.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tug {
     /// Peak TCP acceleration, m/s².
     pub accel: f64,
     /// Unit direction in the world frame.
     pub direction: Vector3<f64>,
-    /// Arm configuration at distance D along `direction` from the lifted TCP.
-    pub out: Vec<f64>,
+    /// Out along `direction` by D with minimum-jerk timing: first the lifted configuration.
+    pub out: Vec<Vec<f64>>,
+    /// Back to the lifted configuration: `out` reversed.
+    pub back: Vec<Vec<f64>>,
 }
 
-/// The tugs of a trial lifted to `lifted_tcp` at `lifted_q`, acceleration by acceleration;
-/// a tug whose far end IK cannot reach (warm-started from `lifted_q`) is left out. Empty
-/// when the section is off.
+/// The tugs of a trial lifted to `lifted_tcp` at `lifted_q` (`ik_params`: the path IK of
+/// [`crate::sim::motion::path_ik`]), acceleration by acceleration:
+/// each moves the TCP along a straight line out by D and back, IK solved at every physics
+/// step (`dt`) of the minimum-jerk profile, warm-started along the path, so the TCP follows
+/// the line and its peak acceleration is the nominal one; the way back retraces it. The sequence stops at the first
+/// tug whose path does not solve (`true` in the result: cut short). Empty when the section
+/// is off.
 pub fn plan_tugs(
     robot: &RobotModel,
     cfg: &RobustConfig,
     ik_params: &IkParams,
     lifted_tcp: &Isometry3<f64>,
     lifted_q: &[f64],
+    dt: f64,
     stop: Stop,
-) -> Result<Vec<Tug>, Stopped> {
+) -> Result<(Vec<Tug>, bool), Stopped> {
     let mut out = Vec::new();
     if !cfg.enabled {
-        return Ok(out);
+        return Ok((out, false));
     }
+    let n = cfg.steps(dt) as usize + 1;
     for &accel in &cfg.accelerations {
         for d in &cfg.directions {
             let direction = Vector3::from(*d).normalize();
             let shift = Translation3::from(direction * cfg.distance(accel));
-            let target = shift * lifted_tcp;
-            let solved = ik::solve_warm(robot, &target, lifted_q, ik_params, stop);
-            stop.check()?;
-            if let Ok(sol) = solved {
-                out.push(Tug {
-                    accel,
-                    direction,
-                    out: sol.q,
-                });
-            }
+            let far = shift * lifted_tcp;
+            let path = solve_line(robot, n, ik_params, lifted_tcp, &far, lifted_q, None, stop)?;
+            let Some(there) = path.into_iter().collect::<Option<Vec<_>>>() else {
+                return Ok((out, true));
+            };
+            // The way back is the way out reversed: the minimum-jerk profile is symmetric,
+            // s(1 − τ) = 1 − s(τ), so the TCP retraces the line and ends at `lifted_q`.
+            let back = there.iter().rev().cloned().collect();
+            out.push(Tug {
+                accel,
+                direction,
+                out: there,
+                back,
+            });
         }
     }
-    Ok(out)
+    Ok((out, false))
 }
 
 /// What the tugs did to the grasp.

@@ -28,24 +28,39 @@ pub enum FrictionCombine {
     GeometricMean,
 }
 
-/// How the `<mimic>` followers of the gripper's drive move in the physics.
+/// How the `<mimic>` followers of the gripper's drive move in the physics, and which joints
+/// squeeze (see [`crate::sim::grip`]).
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FollowerDrive {
-    /// A multibody DoF coupling to the drive and a motor of their own aimed at the mimic
-    /// value (the default; what the Panda's second finger always had).
+    /// Each follower's motor holds it at its mimic value of the drive's actual position
+    /// (stiff position control); the drive alone squeezes, with F times the pads' width
+    /// change per unit of the drive moving alone. The default: on the Panda it squeezes with
+    /// the set force exactly, steadily, and keeps the fingers centred.
     #[default]
-    CouplingAndMotors,
-    /// Only the coupling: the drive's motor moves the whole linkage.
+    Servo,
+    /// A multibody DoF coupling to the drive (Rapier's, solved with the contacts); the drive
+    /// alone squeezes through the linkage, with F |dw/dθ| by virtual work. Right for a
+    /// linkage such as the Robotiq 2F-85; on the Panda's two fingers the coupling carries
+    /// the second finger's whole squeeze and the grip falls to about 2 N of 20.
     Coupling,
-    /// Only their own motors, aimed at the mimic value: no constraint ties them.
+    /// The coupling, and each follower also squeezing with its own velocity-mode motor (a
+    /// share |multiplier| of the effort). The coupling and the motors fight: the Panda's
+    /// squeeze swings between 7 and 20 N from step to step.
+    CouplingAndMotors,
+    /// Each follower squeezing with its own motor, no constraint tying them: the set force
+    /// exactly, but nothing centres the fingers, so a held cylinder slides with both along
+    /// the closing line.
     Motors,
 }
 
 impl FollowerDrive {
     /// Whether followers are coupled to the drive.
     pub fn couples(self) -> bool {
-        self != FollowerDrive::Motors
+        matches!(
+            self,
+            FollowerDrive::Coupling | FollowerDrive::CouplingAndMotors
+        )
     }
 
     /// Whether followers have their own motors.
@@ -71,6 +86,15 @@ pub struct PhysicsSettings {
     /// Rapier internal PGS iterations per solver iteration. 4 (Rapier's default is 1;
     /// 1 × 1 dropped 111 of 319 grasps).
     pub internal_pgs_iterations: usize,
+    /// Rapier's relax (stabilization) PGS iterations per substep, the pass without position
+    /// bias (optional; default 1, Rapier's). Friction is solved in this pass.
+    #[serde(default = "default_one")]
+    pub stabilization_iterations: usize,
+    /// Whether Rapier also solves friction in the biased PGS pass (optional; default false,
+    /// Rapier's "no friction when applying bias" rule). With false, friction gets only the
+    /// relax pass's iterations (1 by default) per step.
+    #[serde(default)]
+    pub friction_in_bias_pass: bool,
     /// Rapier CCD substeps; 0 switches CCD off. 0: nothing in a grasp is fast enough to tunnel,
     /// and Rapier's automatic CCD of "fast" arm links cost a quarter of each step.
     pub ccd_substeps: usize,
@@ -106,20 +130,30 @@ pub struct PhysicsSettings {
     pub arm_kd: f64,
     /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque (1). 1.
     pub arm_effort_scale: f64,
-    /// Finger motor stiffness (1/s², acceleration-based). 1e4.
+    /// Finger motor stiffness (1/s², acceleration-based) while the gripper is held open. 1e4.
     pub finger_kp: f64,
-    /// Finger motor damping (1/s, acceleration-based). 200 (2√kp).
+    /// Finger motor damping (1/s, acceleration-based) while the gripper is held open. 200 (2√kp).
     pub finger_kd: f64,
-    /// Max force of each finger motor = grip force per finger when squeezing (N). 20: the
-    /// Panda URDF effort limit.
-    pub finger_max_force: f64,
-    /// Finger closing speed of the target (m/s). 0.1: the Panda gripper's speed class; fast
-    /// enough to close 4 cm in 0.4 s, slow enough not to bat the cylinder.
+    /// Grip force (N): the normal force each pad applies once the pads stall on the
+    /// cylinder, for any gripper. The closing fingers move at `finger_speed` until then; the
+    /// drive's effort follows from the linkage by virtual work at the actual width (see
+    /// [`crate::sim::grip`]). 20: the Panda URDF's finger effort limit.
+    pub grip_force: f64,
+    /// The drive's closing speed (m/s for a prismatic drive, rad/s for a revolute one).
+    /// 0.1: the Panda gripper's speed class; fast enough to close 4 cm in 0.4 s, slow
+    /// enough not to bat the cylinder.
     pub finger_speed: f64,
+    /// Static friction between the pads and the cylinder at position level (optional;
+    /// default true): a pad that touches the cylinder from the close phase on sticks to it
+    /// while the friction it needs is inside the Coulomb cone, and slides beyond it (see
+    /// [`crate::sim::stiction`]). false: Rapier's velocity-level friction alone, which lets
+    /// a held cylinder creep under changing loads.
+    #[serde(default = "default_true")]
+    pub pad_stiction: bool,
     /// How the gripper's `<mimic>` followers follow the drive (optional; default
-    /// `coupling_and_motors`). The finger_* motor settings are the drive's, in its units
-    /// (N and m/s for a prismatic drive, N·m and rad/s for a revolute one); a follower's
-    /// motor force is finger_max_force × |multiplier|.
+    /// `servo`). The finger_* motor settings are the drive's, in its units
+    /// (m/s for a prismatic drive, rad/s for a revolute one); a follower's motor, when it
+    /// has one, takes its share of the grip effort (|multiplier| × the drive's).
     #[serde(default)]
     pub gripper_followers: FollowerDrive,
     /// Free-space step (optional; default 8): before the fingers close, while every arm
@@ -142,6 +176,14 @@ pub struct PhysicsSettings {
     pub world_radius: f64,
 }
 
+fn default_true() -> bool {
+    true
+}
+
+fn default_one() -> usize {
+    1
+}
+
 fn default_free_space_steps() -> usize {
     8
 }
@@ -157,6 +199,8 @@ impl Default for PhysicsSettings {
             gravity: 9.81,
             solver_iterations: 1,
             internal_pgs_iterations: 4,
+            stabilization_iterations: 1,
+            friction_in_bias_pass: false,
             ccd_substeps: 0,
             contact_recycling: false,
             friction_model: FrictionModelSetting::Coulomb,
@@ -173,9 +217,10 @@ impl Default for PhysicsSettings {
             arm_effort_scale: 1.0,
             finger_kp: 1.0e4,
             finger_kd: 200.0,
-            finger_max_force: 20.0,
+            grip_force: 20.0,
             finger_speed: 0.1,
-            gripper_followers: FollowerDrive::CouplingAndMotors,
+            pad_stiction: true,
+            gripper_followers: FollowerDrive::Servo,
             free_space_steps: default_free_space_steps(),
             free_space_clearance: default_free_space_clearance(),
             max_body_speed: 20.0,
@@ -223,6 +268,12 @@ impl PhysicsSettings {
                 self.internal_pgs_iterations
             ));
         }
+        if !(1..=100).contains(&self.stabilization_iterations) {
+            return Err(format!(
+                "physics.stabilization_iterations = {}: expected 1..=100",
+                self.stabilization_iterations
+            ));
+        }
         if self.ccd_substeps > 100 {
             return Err(format!(
                 "physics.ccd_substeps = {}: expected 0..=100",
@@ -253,7 +304,7 @@ impl PhysicsSettings {
         pos("arm_effort_scale", self.arm_effort_scale)?;
         pos("finger_kp", self.finger_kp)?;
         nonneg("finger_kd", self.finger_kd)?;
-        pos("finger_max_force", self.finger_max_force)?;
+        pos("grip_force", self.grip_force)?;
         pos("finger_speed", self.finger_speed)?;
         pos("max_body_speed", self.max_body_speed)?;
         pos("max_body_angular_speed", self.max_body_angular_speed)?;

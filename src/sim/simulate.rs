@@ -11,8 +11,10 @@ use crate::sim::arm::{GapRule, PreparedArm};
 use crate::sim::contact;
 use crate::sim::controller::{self, Controller, JointRef, Phase};
 use crate::sim::free_space::{self, FreeSpace};
+use crate::sim::grip::{self, GripDrive};
 use crate::sim::motion::{MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
+use crate::sim::stiction::Stiction;
 use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
 use crate::stop::{Stop, Stopped};
 use crate::validate::{non_negative, positive};
@@ -83,6 +85,15 @@ pub struct DynamicColumns {
     pub finger_gap_after_hold: Option<f64>,
     /// Physics steps simulated (`None` only for trials that were not simulated).
     pub sim_steps: Option<u64>,
+    /// Mean normal force of the first pad (`gripper.pad_links[0]`) on the cylinder during
+    /// the hold (N), from the contact solver's normal impulses over dt.
+    pub pad1_force: Option<f64>,
+    /// The same for the second pad (N).
+    pub pad2_force: Option<f64>,
+    /// Least normal force of the first pad in a step of the hold (N).
+    pub pad1_force_min: Option<f64>,
+    /// Least normal force of the second pad in a step of the hold (N).
+    pub pad2_force_min: Option<f64>,
     /// Largest slip of the cylinder in the gripper during the robustness tugs (mm; `None`
     /// unless the hold succeeded with `[robustness]` enabled).
     pub robust_slip_mm: Option<f64>,
@@ -90,6 +101,12 @@ pub struct DynamicColumns {
     pub robust_held: Option<bool>,
     /// Largest peak acceleration (m/s²) whose tugs, and all before them, held (0: none).
     pub robust_max_accel: Option<f64>,
+    /// Largest shift of the cylinder in the gripper over one tug (its end against its start), mm.
+    pub robust_creep_mm: Option<f64>,
+    /// Largest |measured peak TCP acceleration / nominal − 1| over the tugs run.
+    pub robust_accel_dev: Option<f64>,
+    /// Tugs not run because the IK of a tug's straight path failed (that tug and the rest).
+    pub robust_not_done: Option<u32>,
 }
 
 /// The result of one dynamic trial: the outcome, why it was unstable, and the measures.
@@ -114,6 +131,8 @@ pub struct StepSample {
     pub phase: &'static str,
     /// Arm joint positions.
     pub q: Vec<f64>,
+    /// The arm's reference (motor targets) for this step.
+    pub q_ref: Vec<f64>,
     /// Positions of the first two gripper joints (the drive and its first follower; for
     /// the Panda the two finger joints, m).
     pub fingers: [f64; 2],
@@ -123,6 +142,10 @@ pub struct StepSample {
     pub cylinder: Isometry3<f64>,
     /// Fingers touching the cylinder within the contact threshold.
     pub finger_contacts: u8,
+    /// Normal force of each pad on the cylinder in this step (N).
+    pub pad_forces: [f64; 2],
+    /// Whether each pad is stuck to the cylinder (its friction anchor holds).
+    pub pads_stuck: [bool; 2],
 }
 
 /// State read back after each step.
@@ -310,17 +333,76 @@ pub fn simulate(
     })
 }
 
+/// The pads' normal forces over the steps of a phase.
+#[derive(Default)]
+struct PadForces {
+    sum: [f64; 2],
+    min: [f64; 2],
+    steps: u64,
+}
+
+impl PadForces {
+    fn add(&mut self, f: [f64; 2]) {
+        for k in 0..2 {
+            self.sum[k] += f[k];
+            self.min[k] = if self.steps == 0 {
+                f[k]
+            } else {
+                self.min[k].min(f[k])
+            };
+        }
+        self.steps += 1;
+    }
+
+    /// The mean and least force of each pad (`None` without a step).
+    fn columns(&self) -> ([Option<f64>; 2], [Option<f64>; 2]) {
+        let n = self.steps as f64;
+        let some = |v: f64| (self.steps > 0).then_some(v);
+        (self.sum.map(|x| some(x / n)), self.min.map(some))
+    }
+}
+
 /// What the robustness tugs have done so far.
 #[derive(Default)]
 struct TugTrack {
     /// The cylinder's position in the TCP frame when the tugs began.
     start: Vector3<f64>,
+    /// ... and when the current tug began.
+    tug_start: Vector3<f64>,
     /// Largest slip from `start` so far (m).
     slip: f64,
+    /// Largest shift of the cylinder in the TCP frame over one tug, its end against its
+    /// start (m): the creep a tug leaves.
+    creep: f64,
     /// The cylinder was lost (slipped past the limit, or a pad let go after a tug).
     lost: bool,
     /// Largest peak acceleration of a held tug before any loss (m/s²).
     max_accel: f64,
+    /// The TCP's last two positions (the older first), for its acceleration.
+    tcp: [Option<Vector3<f64>>; 2],
+    /// Largest measured TCP acceleration in the current tug (m/s²).
+    peak: f64,
+    /// Largest |measured peak / nominal − 1| over the tugs so far.
+    accel_dev: f64,
+}
+
+impl TugTrack {
+    /// Takes the TCP position after a step: the acceleration at the step before, by central
+    /// differences, counts towards the current tug's peak.
+    fn measure_accel(&mut self, tcp: Vector3<f64>, dt: f64) {
+        if let [Some(a), Some(b)] = self.tcp {
+            self.peak = self.peak.max(((tcp - 2.0 * b + a) / (dt * dt)).norm());
+        }
+        self.tcp = [self.tcp[1], Some(tcp)];
+    }
+
+    /// Closes a tug of nominal peak `accel` with the cylinder at `here` in the TCP frame.
+    fn end_tug(&mut self, here: Vector3<f64>, accel: f64) {
+        self.creep = self.creep.max((here - self.tug_start).norm());
+        self.tug_start = here;
+        self.accel_dev = self.accel_dev.max((self.peak / accel - 1.0).abs());
+        self.peak = 0.0;
+    }
 }
 
 /// The cylinder's position in the TCP frame.
@@ -340,6 +422,12 @@ struct TrialRun<'a> {
     thr: &'a Thresholds,
     tw: TrialWorld,
     ctl: Controller<'a>,
+    /// The gripper's force-controlled drive.
+    grip: GripDrive<'a>,
+    /// The pads' friction anchors (the contact hook of every step).
+    stiction: Stiction,
+    /// The pads' normal forces during the hold.
+    hold_forces: PadForces,
     /// Cylinder centroid and axis at the start.
     c0: Point3<f64>,
     axis0: Vector3<f64>,
@@ -371,8 +459,15 @@ impl<'a> TrialRun<'a> {
         thr: &'a Thresholds,
         stop: Stop<'a>,
     ) -> Self {
-        let tw = world::build(arm, cyl, spec, &plan.home, plan.gripper_open);
         let phys = spec.physics;
+        let grip = GripDrive::new(arm, plan.gripper_open, plan.gripper_closed, phys);
+        let tw = world::build(arm, cyl, spec, &plan.home, &grip);
+        let stiction = Stiction::new(
+            &tw.world,
+            &tw.arm.pad_colliders,
+            tw.cylinder_collider,
+            phys.dt,
+        );
         let c0 = world::body_point(&tw.world, tw.cylinder);
         let free = FreeSpace::new(&tw.world, &tw.arm.bodies);
         TrialRun {
@@ -383,7 +478,10 @@ impl<'a> TrialRun<'a> {
             plan,
             thr,
             tw,
-            ctl: Controller::new(plan, dur, phys),
+            ctl: Controller::new(plan, dur),
+            grip,
+            stiction,
+            hold_forces: PadForces::default(),
             c0,
             axis0: *cyl.axis,
             st: Readout {
@@ -431,19 +529,26 @@ impl<'a> TrialRun<'a> {
         &mut self,
         trace: &mut Option<&mut dyn FnMut(&StepSample)>,
     ) -> Result<(), Stopped> {
-        if self.plan.robust.tugs.is_empty() {
+        let r = &self.plan.robust;
+        if r.tugs.is_empty() && !r.cut_short {
             return Ok(());
         }
         self.tugs.start = cylinder_in_tcp(&self.tw, self.arm);
+        self.tugs.tug_start = self.tugs.start;
         match self.run_phase(Phase::Robust, trace) {
             Ok(()) => {}
             Err(Halt::Stopped) => return Err(Stopped),
             // A runaway while tugging: the grasp did not survive, the hold's outcome stands.
             Err(Halt::Ended(_)) => self.tugs.lost = true,
         }
-        self.cols.robust_slip_mm = Some(self.tugs.slip * 1000.0);
-        self.cols.robust_held = Some(!self.tugs.lost);
-        self.cols.robust_max_accel = Some(self.tugs.max_accel);
+        let planned = self.plan.robust.planned;
+        let t = &self.tugs;
+        self.cols.robust_slip_mm = Some(t.slip * 1000.0);
+        self.cols.robust_held = Some(!t.lost && !self.plan.robust.cut_short);
+        self.cols.robust_max_accel = Some(t.max_accel);
+        self.cols.robust_creep_mm = Some(t.creep * 1000.0);
+        self.cols.robust_accel_dev = Some(t.accel_dev);
+        self.cols.robust_not_done = Some((planned - self.plan.robust.tugs.len()) as u32);
         Ok(())
     }
 
@@ -451,17 +556,30 @@ impl<'a> TrialRun<'a> {
     /// ends early: nothing later can change the columns).
     fn track_tug(&mut self, k: u64, n: u64) -> bool {
         let r = &self.plan.robust;
-        let slip = (cylinder_in_tcp(&self.tw, self.arm) - self.tugs.start).norm();
+        let here = cylinder_in_tcp(&self.tw, self.arm);
+        let slip = (here - self.tugs.start).norm();
         self.tugs.slip = self.tugs.slip.max(slip);
         let dt = self.phys.dt;
         let tug = self.ctl.tug_index(k as f64 * dt);
+        let tcp = self.tcp_position();
+        self.tugs.measure_accel(tcp, dt);
         let tug_ends = k + 1 == n || self.ctl.tug_index((k + 1) as f64 * dt) != tug;
+        if tug_ends {
+            self.tugs.end_tug(here, r.tugs[tug].accel);
+        }
         if slip > r.slip_limit || (tug_ends && self.contacts() < 2) {
             self.tugs.lost = true;
         } else if tug_ends {
             self.tugs.max_accel = self.tugs.max_accel.max(r.tugs[tug].accel);
         }
         self.tugs.lost
+    }
+
+    /// The TCP's position now.
+    fn tcp_position(&self) -> Vector3<f64> {
+        let tcp =
+            pose_to_iso(self.tw.world.bodies[self.tw.arm.tcp_body].position()) * self.arm.tcp_local;
+        tcp.translation.vector
     }
 
     /// The steps of one phase, with the per-step runaway and knock checks.
@@ -471,6 +589,9 @@ impl<'a> TrialRun<'a> {
         trace: &mut Option<&mut dyn FnMut(&StepSample)>,
     ) -> Result<(), Halt> {
         let n = steps_of(phase.duration(self.dur, self.plan), self.phys.dt);
+        if phase == Phase::Close && self.phys.pad_stiction {
+            self.stiction.activate();
+        }
         let mut k = 0;
         while k < n {
             if self.stop.requested() {
@@ -489,6 +610,16 @@ impl<'a> TrialRun<'a> {
             }
             if let Some(f) = trace.as_deref_mut() {
                 self.emit(phase, f);
+            }
+            if phase == Phase::Hold {
+                let tw = &self.tw;
+                let f = grip::pad_forces(
+                    &tw.world,
+                    &tw.arm.pad_colliders,
+                    tw.cylinder_collider,
+                    self.phys.dt,
+                );
+                self.hold_forces.add(f);
             }
             if phase == Phase::Robust && self.track_tug(k, n) {
                 break;
@@ -575,10 +706,12 @@ impl<'a> TrialRun<'a> {
             &mut self.tw.world,
             &self.tw.arm,
             &self.r,
-            self.ctl.fingers(phase, t),
+            &self.grip,
+            self.ctl.grip(phase),
         );
         if m == 1 {
-            self.tw.world.step();
+            self.tw.world.step_with_events(&self.stiction, &());
+            self.stiction.update(&self.tw.world);
         } else {
             self.long_step(m);
         }
@@ -596,7 +729,8 @@ impl<'a> TrialRun<'a> {
             self.phys.internal_pgs_iterations * free_space::PGS_FACTOR;
         let rb = &self.tw.world.bodies[self.tw.cylinder];
         let (pose, v, w) = (*rb.position(), rb.linvel(), rb.angvel());
-        self.tw.world.step();
+        // Nothing touches the cylinder in a free-space step: no pad is stuck to it.
+        self.tw.world.step_with_events(&self.stiction, &());
         let rb = &mut self.tw.world.bodies[self.tw.cylinder];
         rb.set_position(pose, false);
         rb.set_linvel(v, false);
@@ -647,10 +781,18 @@ impl<'a> TrialRun<'a> {
             time: self.step as f64 * self.phys.dt,
             phase: phase.name(),
             q: self.st.q.clone(),
+            q_ref: self.r.q.clone(),
             fingers: self.st.fingers,
             tcp: self.st.tcp,
             cylinder: self.st.cylinder,
             finger_contacts: self.contacts(),
+            pad_forces: grip::pad_forces(
+                &self.tw.world,
+                &self.tw.arm.pad_colliders,
+                self.tw.cylinder_collider,
+                self.phys.dt,
+            ),
+            pads_stuck: [self.stiction.stuck(0), self.stiction.stuck(1)],
         };
         f(&sample);
     }
@@ -702,6 +844,9 @@ impl<'a> TrialRun<'a> {
         let dz = self.st.cylinder.translation.z - self.c0.z;
         self.cols.contacts_after_hold = Some(n);
         self.cols.lift_dz = Some(dz);
+        let ([m1, m2], [l1, l2]) = self.hold_forces.columns();
+        (self.cols.pad1_force, self.cols.pad2_force) = (m1, m2);
+        (self.cols.pad1_force_min, self.cols.pad2_force_min) = (l1, l2);
         self.cols.finger_gap_after_hold = Some(match self.arm.gap {
             GapRule::Linear { zero_width } => {
                 zero_width + (self.st.fingers[0] + self.st.fingers[1])

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3, Translation3};
 use rapier3d::dynamics::{Multibody, MultibodyDofCoupling};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{
-    CoefficientCombineRule, ColliderBuilder, ColliderHandle, FrictionModel, Group,
+    ActiveHooks, CoefficientCombineRule, ColliderBuilder, ColliderHandle, FrictionModel, Group,
     IntegrationParameters, InteractionGroups, InteractionTestMode, JointAxis, MotorModel,
     MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
     SpringCoefficients,
@@ -15,8 +15,8 @@ use rapier3d_urdf::{UrdfMultibodyOptions, UrdfRobotHandles};
 
 use crate::geometry::cylinder_rotation;
 use crate::grasp::sampling::{Cylinder, TableConfig};
-use crate::robot::gripper::Mimic;
 use crate::sim::arm::PreparedArm;
+use crate::sim::grip::{GripCommand, GripDrive, GripperAxis};
 use crate::sim::settings::{FrictionCombine, FrictionModelSetting, PhysicsSettings};
 
 /// Pose and vector conversions at the nalgebra ↔ Rapier border (from [`crate::geometry`]).
@@ -42,19 +42,6 @@ pub struct ArmHandles {
     pub pad_colliders: [Vec<ColliderHandle>; 2],
     /// Every arm rigid body, in link order (for runaway checks).
     pub bodies: Vec<RigidBodyHandle>,
-}
-
-/// One gripper joint in the multibody.
-#[derive(Clone, Copy, Debug)]
-pub struct GripperAxis {
-    /// Multibody link id of the joint.
-    pub link: usize,
-    /// Its motor axis (LinX for prismatic, AngX for revolute).
-    pub axis: JointAxis,
-    /// Index of its coordinate in the link's joint coordinates (0 prismatic, 3 revolute).
-    pub coord: usize,
-    /// How it follows the drive.
-    pub mimic: Mimic,
 }
 
 /// The motor axis of a one-DoF joint and the index of its coordinate in the link's joint
@@ -99,6 +86,8 @@ pub fn integration_parameters(phys: &PhysicsSettings) -> IntegrationParameters {
         dt: phys.dt as f32,
         num_solver_iterations: phys.solver_iterations,
         num_internal_pgs_iterations: phys.internal_pgs_iterations,
+        num_internal_stabilization_iterations: phys.stabilization_iterations,
+        friction_in_bias_pass: phys.friction_in_bias_pass,
         contact_recycling: phys.contact_recycling,
         max_ccd_substeps: phys.ccd_substeps,
         friction_model: match phys.friction_model {
@@ -153,15 +142,16 @@ impl WorldSpec<'_> {
 }
 
 /// Builds the world: table, cylinder, arm (fixed order, so results are bit-deterministic),
-/// puts the arm at `home` with the gripper drive at `open` (its followers at their mimic
+/// puts the arm at `home` with the gripper drive open (its followers at their mimic
 /// values), and aims every motor at that pose.
 pub fn build(
     arm: &PreparedArm,
     cyl: &Cylinder,
     spec: &WorldSpec,
     home: &[f64],
-    open: f64,
+    grip: &GripDrive,
 ) -> TrialWorld {
+    let open = grip.open();
     let phys = spec.physics;
     let mut world = PhysicsWorld {
         gravity: Vector::new(0.0, 0.0, -phys.gravity as f32),
@@ -182,7 +172,7 @@ pub fn build(
         if phys.gripper_followers.couples() {
             couple_followers(mb, &arm_handles);
         }
-        set_motors(mb, arm, phys, &arm_handles, home, open);
+        set_motors(mb, arm, phys, &arm_handles, home, grip);
     }
     // Rigid bodies were moved by hand: zero their velocities too.
     for &b in &arm_handles.bodies {
@@ -251,8 +241,15 @@ fn insert_cylinder(
             .linear_damping(phys.cylinder_linear_damping as f32)
             .can_sleep(false),
     );
+    // The pads' friction anchors act through the contact hook of the cylinder's pairs.
+    let hooks = if phys.pad_stiction {
+        ActiveHooks::MODIFY_SOLVER_CONTACTS
+    } else {
+        ActiveHooks::empty()
+    };
     let collider = world.colliders.insert_with_parent(
         cylinder_shape(cyl, phys.cylinder_prism_sides)
+            .active_hooks(hooks)
             .mass(cyl.mass as f32)
             .friction(friction as f32)
             .friction_combine_rule(rule),
@@ -409,14 +406,15 @@ fn couple_followers(mb: &mut Multibody, h: &ArmHandles) {
     }
 }
 
-/// Acceleration-based motors on every arm and finger joint, aimed at home / open.
+/// Acceleration-based motors on every arm joint, aimed at home, and the gripper's, holding
+/// it open (see [`GripDrive::apply`]).
 fn set_motors(
     mb: &mut Multibody,
     arm: &PreparedArm,
     phys: &PhysicsSettings,
     h: &ArmHandles,
     home: &[f64],
-    open: f64,
+    grip: &GripDrive,
 ) {
     for (k, &l) in h.arm_links.iter().enumerate() {
         let data = &mut mb.link_mut(l).expect("arm link").joint.data;
@@ -431,24 +429,13 @@ fn set_motors(
         );
         data.set_motor_max_force(ax, (arm.arm_efforts[k] * phys.arm_effort_scale) as f32);
     }
-    // The drive always has a motor; followers have one unless only couplings drive them.
-    let followers = phys.gripper_followers.motors();
     for (k, g) in h.gripper.iter().enumerate() {
-        if k > 0 && !followers {
-            continue;
+        if grip.has_motor(k) {
+            let data = &mut mb.link_mut(g.link).expect("gripper link").joint.data;
+            data.set_motor_model(g.axis, MotorModel::AccelerationBased);
         }
-        let data = &mut mb.link_mut(g.link).expect("gripper link").joint.data;
-        data.set_motor_model(g.axis, MotorModel::AccelerationBased);
-        data.set_motor(
-            g.axis,
-            g.mimic.value(open) as f32,
-            0.0,
-            phys.finger_kp as f32,
-            phys.finger_kd as f32,
-        );
-        let force = phys.finger_max_force * g.mimic.multiplier.abs();
-        data.set_motor_max_force(g.axis, force as f32);
     }
+    grip.apply(mb, &h.gripper, GripCommand::Open);
 }
 
 /// Centroid of a body as an f64 point.
