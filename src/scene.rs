@@ -153,11 +153,21 @@ pub fn load_str(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedS
 }
 
 /// Scene fields that were renamed or replaced, with what to write instead.
-const RENAMED: &[(&str, &str)] = &[(
-    "physics.finger_max_force",
-    "was replaced by physics.grip_force, the normal force of each pad in N for any gripper \
-     (the drive's force or torque now follows from the linkage)",
-)];
+const RENAMED: &[(&str, &str)] = &[
+    (
+        "physics.finger_max_force",
+        "was replaced by physics.grip_force, the normal force of each pad in N for any \
+         gripper (the drive's force or torque now follows from the linkage)",
+    ),
+    (
+        "physics.finger_kp",
+        "was removed: the gripper is held open with its grip effort (remove the field)",
+    ),
+    (
+        "physics.finger_kd",
+        "was removed: the gripper is held open with its grip effort (remove the field)",
+    ),
+];
 
 /// The message for a field named in [`RENAMED`], if `path` is one.
 fn renamed(path: &str) -> Option<String> {

@@ -55,18 +55,15 @@ fn bad_values_are_refused_before_any_run() {
     let out = d.path().join("s");
     for (vary, needles) in [
         (
-            "physics.finger_max_force",
+            "physics.grip_force",
             &["--vary", "expected SECTION.FIELD="][..],
         ),
-        ("physics.finger_max_force=1:5:0", &["--vary", "COUNT `0`"]),
+        ("physics.grip_force=1:5:0", &["--vary", "COUNT `0`"]),
+        ("physics.grip_force=1:inf:3", &["--vary", "STOP `inf`"]),
+        ("physics.grip_force=1,,2", &["--vary", "empty"]),
         (
-            "physics.finger_max_force=1:inf:3",
-            &["--vary", "STOP `inf`"],
-        ),
-        ("physics.finger_max_force=1,,2", &["--vary", "empty"]),
-        (
-            "physics.finger_max_force=10,-5",
-            &["--vary", "value `-5`", "physics.finger_max_force", "> 0"],
+            "physics.grip_force=10,-5",
+            &["--vary", "value `-5`", "physics.grip_force", "> 0"],
         ),
         (
             "physics.no_such=1,2",

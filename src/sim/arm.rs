@@ -44,6 +44,9 @@ pub struct PreparedArm {
     pub(crate) width_slope: WidthSlope,
     /// ... with the drive moving alone (the followers held, as `servo` holds them).
     pub(crate) drive_slope: WidthSlope,
+    /// Whether each body of `robot` is a gripper link (below a gripper joint): a kinematic
+    /// arm's joints leading to the other bodies are kinematic.
+    pub(crate) gripper_body: Vec<bool>,
 }
 
 /// How the pad-to-pad width of the gripper is read in the physics world.
@@ -415,6 +418,15 @@ impl PreparedArm {
             .collect::<Result<Vec<_>>>()?;
         let pad_link_ids = index.pad_links()?;
         let gap = gap_rule(model);
+        let mut model_link = vec![usize::MAX; robot.links.len()];
+        for l in 0..model.links.len() {
+            if let Some(i) = index.link(l) {
+                model_link[i] = l;
+            }
+        }
+        let gripper_body = (model_link.iter())
+            .map(|&l| (model.gripper.joints.iter()).any(|j| model.is_below(l, j.link)))
+            .collect();
         let (tcp_link_id, tcp_local) = index.tcp()?;
         let arm_prismatic = model
             .arm_joint_links
@@ -434,7 +446,13 @@ impl PreparedArm {
             gap,
             width_slope: WidthSlope::of(model, matches!(gap, GapRule::Linear { .. }), false),
             drive_slope: WidthSlope::of(model, matches!(gap, GapRule::Linear { .. }), true),
+            gripper_body,
         })
+    }
+
+    /// How each gripper joint follows the drive (the drive first).
+    pub fn gripper_mimics(&self) -> Vec<Mimic> {
+        self.gripper_joints.iter().map(|g| g.mimic).collect()
     }
 
     /// Number of arm joints.

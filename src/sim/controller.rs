@@ -3,9 +3,10 @@
 
 use rapier3d::prelude::PhysicsWorld;
 
+use crate::robot::gripper::Mimic;
+use crate::sim::articulation::{self, ArmHandles};
 use crate::sim::grip::{GripCommand, GripDrive};
 use crate::sim::motion::{min_jerk, MotionConfig, MotionPlan};
-use crate::sim::world::ArmHandles;
 
 /// The phases of one trial, in order.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -152,24 +153,23 @@ impl<'a> Controller<'a> {
     }
 }
 
-/// Writes the arm's motor targets and the gripper's command into the arm multibody.
+/// Moves the arm towards its reference for the next step of length `step` (motor targets
+/// `r`, or a kinematic arm to `end`, the reference at the step's end) and drives the gripper
+/// for `cmd` from its state now (`mimics`: how its joints follow the drive; `state`: a buffer).
+#[allow(clippy::too_many_arguments)]
 pub fn apply(
     world: &mut PhysicsWorld,
-    arm: &ArmHandles,
+    h: &ArmHandles,
     r: &JointRef,
+    end: &[f64],
+    step: f64,
     grip: &GripDrive,
+    mimics: &[Mimic],
+    state: &mut Vec<(f64, f64)>,
     cmd: GripCommand,
 ) {
-    let Some((mb, _)) = world.multibody_joints.get_mut(arm.multibody) else {
-        return;
-    };
-    for (k, &l) in arm.arm_links.iter().enumerate() {
-        if let Some(link) = mb.link_mut(l) {
-            let ax = arm.arm_motor_axes[k] as usize;
-            let m = &mut link.joint.data.motors[ax];
-            m.target_pos = r.q[k] as f32;
-            m.target_vel = r.qd[k] as f32;
-        }
-    }
-    grip.apply(mb, &arm.gripper, cmd);
+    articulation::drive_arm(world, h, r, end, step);
+    articulation::gripper_state(world, h, state);
+    let drives = grip.drives(mimics, state, cmd);
+    articulation::write_gripper(world, h, &drives);
 }

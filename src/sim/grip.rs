@@ -4,20 +4,24 @@
 //! for any gripper.
 //!
 //! The drive's effort follows from the linkage by virtual work: turning the drive by dθ
-//! moves the pads apart by dw (each by dw/2 against its force F), so the motors together
-//! must do F dw of work, τ dθ = F |dw/dθ| dθ, at the actual width. With every joint j that
-//! has a motor pushing with τ₀ |m_j| (m_j its `<mimic>` multiplier, 1 for the drive),
-//! τ₀ Σ m_j² = F |dw/dθ|. For the Panda (two fingers, each moving one pad, both with motors)
-//! this is F per finger; for the 2F-85 driven by its `finger_joint` alone, τ = F |dw/dθ(θ)|.
+//! moves the pads apart by dw (each by dw/2 against its force F), so the joints that push
+//! must together do F dw of work, τ dθ = F |dw/dθ| dθ, at the actual width. With every joint
+//! j that pushes with τ₀ |m_j| (m_j its `<mimic>` multiplier, 1 for the drive),
+//! τ₀ Σ m_j² = F |dw/dθ|. With `servo` followers (the default) the drive alone pushes, and a
+//! follower held at its mimic value of the drive is a wall for it, so dw/dθ is the width's
+//! change with the drive moving alone: F for the Panda's first finger; for the 2F-85's
+//! `finger_joint`, F times the left pad's motion per radian.
 //!
-//! Closing is a velocity-mode motor (no stiffness, a damping that makes it a hard velocity
-//! target) whose force limit is that effort: it moves at the set speed while nothing resists,
-//! and once the pads stall the limit is what it pushes with. A position-mode motor with the
-//! same limit (the earlier drive) asks only stiffness × mass × distance to its target once the
-//! pads stop short of it, a few newtons, whatever the limit.
+//! Each joint is driven through Rapier's multibody joint dynamics, not a motor constraint
+//! (see [`JointDrive`]): closing is the effort as a generalized force with a viscous damping
+//! whose force at the closing speed equals it, so the drive closes at that speed while nothing
+//! resists and, once the pads stall, pushes with exactly the effort; holding (open, or closed on
+//! nothing) and a servo follower are implicit joint springs. A velocity motor with that force
+//! limit reached it only while the solver's contact and motor rows converged, and Rapier 0.36
+//! cannot solve a motor next to the kinematic arm's joints at all; a position motor asks only
+//! stiffness × mass × distance once the pads stop short of its target, a few newtons.
 
-use rapier3d::dynamics::Multibody;
-use rapier3d::prelude::{ColliderHandle, JointAxis, PhysicsWorld};
+use rapier3d::prelude::{ColliderHandle, PhysicsWorld};
 
 use crate::robot::gripper::Mimic;
 use crate::robot::model::RobotModel;
@@ -25,21 +29,15 @@ use crate::sim::arm::PreparedArm;
 use crate::sim::contact;
 use crate::sim::settings::{FollowerDrive, PhysicsSettings};
 
-/// Damping (1/s, acceleration-based) of the velocity-mode closing motor: its constraint
-/// softness is 1/(dt · damping), 0.24 % at dt = 1/240, so it is a hard velocity target. A
-/// softer one (1e4) squeezed with 13 N of 20 on the Panda: the limit is reached only when
-/// the target cannot be met within the step.
-pub const CLOSE_DAMPING: f64 = 1.0e5;
+/// How far from its rest value (m or rad) a holding spring pushes with the whole grip effort:
+/// the stiffness of the gripper held open, and of it closed on nothing.
+pub const HOLD_LAG: f64 = 1.0e-3;
 
-/// Share of a `servo` follower's lag from its mimic value of the drive's actual position that
-/// its (hard, velocity-mode) motor takes back per step. A position-mode motor instead, even at
-/// the arm's stiffness 1e5, asked only a few newtons once the pads stalled: the cylinder
-/// pushed the Panda's second finger 13 mm open.
-pub const SERVO_RATE: f64 = 0.2;
-
-/// A `servo` follower's force limit, in multiples of its share of the grip effort: it
-/// carries the squeeze of its pad and what the tugs add.
-pub const SERVO_FORCE_FACTOR: f64 = 4.0;
+/// How far (m or rad) a `servo` follower lags its mimic value of the drive's actual position
+/// when it carries the whole grip effort: its spring's stiffness (implicit, so stable at any
+/// stiffness). A velocity-mode motor instead would be a second constraint the solver shares
+/// the squeeze with.
+pub const SERVO_LAG: f64 = 1.0e-4;
 
 /// Samples of the drive's range in the width table of a linkage gripper.
 const WIDTH_SAMPLES: usize = 65;
@@ -119,19 +117,6 @@ pub fn unit_effort(force: f64, slope: &WidthSlope, g: f64, multipliers: &[f64]) 
     }
 }
 
-/// One gripper joint in the multibody.
-#[derive(Clone, Copy, Debug)]
-pub struct GripperAxis {
-    /// Multibody link id of the joint.
-    pub link: usize,
-    /// Its motor axis (LinX for prismatic, AngX for revolute).
-    pub axis: JointAxis,
-    /// Index of its coordinate in the link's joint coordinates (0 prismatic, 3 revolute).
-    pub coord: usize,
-    /// How it follows the drive.
-    pub mimic: Mimic,
-}
-
 /// What the gripper is told to do.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum GripCommand {
@@ -152,9 +137,6 @@ pub struct GripDrive<'a> {
     closed: f64,
     force: f64,
     speed: f64,
-    kp: f64,
-    kd: f64,
-    dt: f64,
     followers: FollowerDrive,
 }
 
@@ -171,9 +153,6 @@ impl<'a> GripDrive<'a> {
             closed,
             force: phys.grip_force,
             speed: phys.finger_speed,
-            kp: phys.finger_kp,
-            kd: phys.finger_kd,
-            dt: phys.dt,
             followers,
         }
     }
@@ -198,53 +177,80 @@ impl<'a> GripDrive<'a> {
             )
     }
 
-    /// Writes the motors of the gripper joints (`joints`, drive first) for `cmd`, with the
-    /// effort limits that give the grip force at the drive's current value.
-    pub fn apply(&self, mb: &mut Multibody, joints: &[GripperAxis], cmd: GripCommand) {
-        let Some(drive) = mb.link(joints[0].link) else {
-            return;
-        };
-        let theta = drive.joint.coords()[joints[0].coord] as f64;
-        let theta_dot = mb.joint_velocity(drive)[0] as f64;
+    /// How the gripper joints (`mimics` and their `state`, value and rate, drive first) are
+    /// driven for `cmd` in the next step, with the efforts that give the grip force at the
+    /// drive's current value.
+    pub fn drives(
+        &self,
+        mimics: &[Mimic],
+        state: &[(f64, f64)],
+        cmd: GripCommand,
+    ) -> Vec<JointDrive> {
+        let (theta, _) = state[0];
         let dir = if self.closed < self.open { -1.0 } else { 1.0 };
         let closing = cmd == GripCommand::Grasp && (self.closed - theta) * dir > 0.0;
         let hold = match cmd {
             GripCommand::Open => self.open,
             GripCommand::Grasp => self.closed,
         };
-        let pushing: Vec<f64> = (joints.iter().enumerate())
+        let pushing: Vec<f64> = (mimics.iter().enumerate())
             .filter(|&(k, _)| self.pushes(k))
-            .map(|(_, g)| g.mimic.multiplier)
+            .map(|(_, m)| m.multiplier)
             .collect();
         let unit = unit_effort(self.force, self.slope, theta, &pushing);
-        for (k, g) in joints.iter().enumerate() {
-            let Some(link) = mb.link_mut(g.link).filter(|_| self.has_motor(k)) else {
-                continue;
-            };
-            let m = g.mimic.multiplier;
-            let q_now = link.joint.coords()[g.coord] as f64;
-            let data = &mut link.joint.data;
-            let limit = if self.pushes(k) {
-                1.0
-            } else {
-                SERVO_FORCE_FACTOR
-            };
-            if !self.pushes(k) {
-                // A servo follower: a hard velocity target that moves with the drive and
-                // takes back a share of its lag from the mimic value of where the drive is.
-                let lag = g.mimic.value(theta) - q_now;
-                let v = m * theta_dot + lag * SERVO_RATE / self.dt;
-                data.set_motor(g.axis, 0.0, v as f32, 0.0, CLOSE_DAMPING as f32);
-            } else if closing {
-                let v = (dir * self.speed * m) as f32;
-                data.set_motor(g.axis, 0.0, v, 0.0, CLOSE_DAMPING as f32);
-            } else {
-                let q = g.mimic.value(hold) as f32;
-                data.set_motor(g.axis, q, 0.0, self.kp as f32, self.kd as f32);
-            }
-            data.set_motor_max_force(g.axis, (limit * unit * m.abs()) as f32);
-        }
+        // Viscous damping whose force at the closing speed is the effort: the drive closes
+        // at that speed while nothing resists, and squeezes with the effort once it stalls.
+        let damping = unit / self.speed;
+        (mimics.iter().enumerate())
+            .map(|(k, mimic)| {
+                let m = mimic.multiplier;
+                let spring = |rest: f64, lag: f64| JointDrive {
+                    stiffness: unit * m.abs() / lag,
+                    rest,
+                    damping,
+                    effort: 0.0,
+                };
+                if !self.has_motor(k) {
+                    JointDrive::NONE
+                } else if !self.pushes(k) {
+                    // A servo follower: a stiff spring at its mimic value of where the drive is.
+                    spring(mimic.value(theta), SERVO_LAG)
+                } else if closing {
+                    JointDrive {
+                        effort: dir * unit * m,
+                        damping,
+                        ..JointDrive::NONE
+                    }
+                } else {
+                    spring(mimic.value(hold), HOLD_LAG)
+                }
+            })
+            .collect()
     }
+}
+
+/// How one gripper joint is driven for a step: an implicit joint spring and damping (Rapier
+/// integrates both implicitly, stable at any stiffness) and an explicit effort.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointDrive {
+    /// Spring stiffness (N/m or N·m/rad).
+    pub stiffness: f64,
+    /// The spring's rest value (m or rad).
+    pub rest: f64,
+    /// Damping (N·s/m or N·m·s/rad).
+    pub damping: f64,
+    /// Generalized force along the joint (N or N·m).
+    pub effort: f64,
+}
+
+impl JointDrive {
+    /// Nothing: a free joint.
+    pub const NONE: JointDrive = JointDrive {
+        stiffness: 0.0,
+        rest: 0.0,
+        damping: 0.0,
+        effort: 0.0,
+    };
 }
 
 /// The normal force (N) the cylinder's contacts with each pad carried over the last step:

@@ -3,6 +3,7 @@
 //! contact checks and the step loop that judges the outcome.
 
 pub mod arm;
+pub mod articulation;
 pub mod contact;
 pub mod controller;
 pub mod free_space;

@@ -240,9 +240,8 @@ pub fn plan(
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
     let ik = &path_ik(ik);
-    // The line ends on its own solution at the grasp pose, within the candidate's tolerance
-    // of the grasp solution checked for clearance (forcing that one would jump up to 1 mm
-    // in the last step).
+    // The line ends on the grasp solution the candidate's clearance was checked at (within
+    // the scene's IK tolerance of the pose, so the last step may move the TCP up to 1 mm).
     let approach = line_waypoints(
         robot,
         motion.waypoints_over(motion.approach, dt),
@@ -250,7 +249,7 @@ pub fn plan(
         &pre_tcp,
         &grasp_tcp,
         &pre.q,
-        None,
+        Some(&grasp.q),
         stop,
     )?;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;

@@ -28,6 +28,18 @@ pub enum FrictionCombine {
     GeometricMean,
 }
 
+/// How the arm moves in the physics (see [`crate::sim::articulation`]).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmMode {
+    /// The arm's joints are kinematic, moved exactly along the plan; only the gripper's
+    /// degrees of freedom are simulated. The default.
+    #[default]
+    Kinematic,
+    /// The arm's joints driven by motors along the plan.
+    Dynamic,
+}
+
 /// How the `<mimic>` followers of the gripper's drive move in the physics, and which joints
 /// squeeze (see [`crate::sim::grip`]).
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
@@ -78,6 +90,11 @@ impl FollowerDrive {
 pub struct PhysicsSettings {
     /// Time step (s). 1/240: the motors and contacts below were tuned at this rate.
     pub dt: f64,
+    /// How the arm moves (optional; default `kinematic`): `kinematic` moves its joints along
+    /// the plan exactly and simulates the gripper alone; `dynamic` drives the arm's joints
+    /// with motors.
+    #[serde(default)]
+    pub arm: ArmMode,
     /// Gravity magnitude (m/s², along −z). Acts on the cylinder only: arm links are compensated.
     pub gravity: f64,
     /// Rapier solver iterations (substeps) per step. 1: with 4 PGS iterations it gave the
@@ -130,10 +147,6 @@ pub struct PhysicsSettings {
     pub arm_kd: f64,
     /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque (1). 1.
     pub arm_effort_scale: f64,
-    /// Finger motor stiffness (1/s², acceleration-based) while the gripper is held open. 1e4.
-    pub finger_kp: f64,
-    /// Finger motor damping (1/s, acceleration-based) while the gripper is held open. 200 (2√kp).
-    pub finger_kd: f64,
     /// Grip force (N): the normal force each pad applies once the pads stall on the
     /// cylinder, for any gripper. The closing fingers move at `finger_speed` until then; the
     /// drive's effort follows from the linkage by virtual work at the actual width (see
@@ -196,6 +209,7 @@ impl Default for PhysicsSettings {
     fn default() -> Self {
         PhysicsSettings {
             dt: 1.0 / 240.0,
+            arm: ArmMode::Kinematic,
             gravity: 9.81,
             solver_iterations: 1,
             internal_pgs_iterations: 4,
@@ -215,8 +229,6 @@ impl Default for PhysicsSettings {
             arm_kp: 1.0e5,
             arm_kd: 632.0,
             arm_effort_scale: 1.0,
-            finger_kp: 1.0e4,
-            finger_kd: 200.0,
             grip_force: 20.0,
             finger_speed: 0.1,
             pad_stiction: true,
@@ -268,6 +280,13 @@ impl PhysicsSettings {
                 self.internal_pgs_iterations
             ));
         }
+        if self.arm == ArmMode::Kinematic && self.gripper_followers.couples() {
+            return Err(format!(
+                "physics.gripper_followers = {:?}: a multibody coupling needs physics.arm = \"dynamic\" \
+                 (Rapier 0.36 solves no coupling, motor or limit next to kinematic joints); use \"servo\" or \"motors\"",
+                self.gripper_followers
+            ));
+        }
         if !(1..=100).contains(&self.stabilization_iterations) {
             return Err(format!(
                 "physics.stabilization_iterations = {}: expected 1..=100",
@@ -302,8 +321,6 @@ impl PhysicsSettings {
         pos("arm_kp", self.arm_kp)?;
         nonneg("arm_kd", self.arm_kd)?;
         pos("arm_effort_scale", self.arm_effort_scale)?;
-        pos("finger_kp", self.finger_kp)?;
-        nonneg("finger_kd", self.finger_kd)?;
         pos("grip_force", self.grip_force)?;
         pos("finger_speed", self.finger_speed)?;
         pos("max_body_speed", self.max_body_speed)?;

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::grasp::sampling::Cylinder;
 use crate::outcome::Outcome;
+use crate::robot::gripper::Mimic;
 use crate::sim::arm::{GapRule, PreparedArm};
+use crate::sim::articulation;
 use crate::sim::contact;
 use crate::sim::controller::{self, Controller, JointRef, Phase};
 use crate::sim::free_space::{self, FreeSpace};
@@ -151,25 +153,18 @@ pub struct StepSample {
 /// State read back after each step.
 struct Readout {
     q: Vec<f64>,
+    /// The gripper joints' values and rates.
+    grip: Vec<(f64, f64)>,
     fingers: [f64; 2],
     tcp: Isometry3<f64>,
     cylinder: Isometry3<f64>,
 }
 
 fn read_state(tw: &TrialWorld, arm: &PreparedArm, out: &mut Readout) {
-    out.q.clear();
-    if let Some((mb, _)) = tw.world.multibody_joints.get(tw.arm.multibody) {
-        for (k, &l) in tw.arm.arm_links.iter().enumerate() {
-            out.q.push(
-                mb.link(l)
-                    .map_or(f64::NAN, |x| x.joint.coords()[tw.arm.arm_axes[k]] as f64),
-            );
-        }
-        for (k, g) in tw.arm.gripper.iter().take(2).enumerate() {
-            out.fingers[k] = mb
-                .link(g.link)
-                .map_or(f64::NAN, |x| x.joint.coords()[g.coord] as f64);
-        }
+    articulation::arm_q(&tw.world, &tw.arm, &mut out.q);
+    articulation::gripper_state(&tw.world, &tw.arm, &mut out.grip);
+    for (k, g) in out.grip.iter().take(2).enumerate() {
+        out.fingers[k] = g.0;
     }
     out.tcp = pose_to_iso(tw.world.bodies[tw.arm.tcp_body].position()) * arm.tcp_local;
     out.cylinder = pose_to_iso(tw.world.bodies[tw.cylinder].position());
@@ -424,6 +419,8 @@ struct TrialRun<'a> {
     ctl: Controller<'a>,
     /// The gripper's force-controlled drive.
     grip: GripDrive<'a>,
+    /// How each gripper joint follows the drive.
+    mimics: Vec<Mimic>,
     /// The pads' friction anchors (the contact hook of every step).
     stiction: Stiction,
     /// The pads' normal forces during the hold.
@@ -480,12 +477,14 @@ impl<'a> TrialRun<'a> {
             tw,
             ctl: Controller::new(plan, dur),
             grip,
+            mimics: arm.gripper_mimics(),
             stiction,
             hold_forces: PadForces::default(),
             c0,
             axis0: *cyl.axis,
             st: Readout {
                 q: Vec::with_capacity(arm.n_arm),
+                grip: Vec::new(),
                 fingers: [0.0; 2],
                 tcp: Isometry3::identity(),
                 cylinder: Isometry3::identity(),
@@ -694,10 +693,10 @@ impl<'a> TrialRun<'a> {
     fn advance(&mut self, phase: Phase, k: u64, m: u64) {
         let dt = self.phys.dt;
         let t = k as f64 * dt;
+        let h = m as f64 * dt;
         self.ctl.arm(phase, t, &mut self.r);
+        self.ctl.arm(phase, t + h, &mut self.r_end);
         if m > 1 {
-            let h = m as f64 * dt;
-            self.ctl.arm(phase, t + h, &mut self.r_end);
             for (v, (a, b)) in self.r.qd.iter_mut().zip(self.r.q.iter().zip(&self.r_end.q)) {
                 *v = (b - a) / h;
             }
@@ -706,7 +705,11 @@ impl<'a> TrialRun<'a> {
             &mut self.tw.world,
             &self.tw.arm,
             &self.r,
+            &self.r_end.q,
+            h,
             &self.grip,
+            &self.mimics,
+            &mut self.st.grip,
             self.ctl.grip(phase),
         );
         if m == 1 {

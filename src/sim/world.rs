@@ -3,56 +3,25 @@
 //! Pose conversions go through [`crate::geometry`], the one nalgebra ↔ glam border.
 
 use nalgebra::{Isometry3, Point3, Translation3};
-use rapier3d::dynamics::{Multibody, MultibodyDofCoupling};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{
     ActiveHooks, CoefficientCombineRule, ColliderBuilder, ColliderHandle, FrictionModel, Group,
-    IntegrationParameters, InteractionGroups, InteractionTestMode, JointAxis, MotorModel,
-    MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
-    SpringCoefficients,
+    IntegrationParameters, InteractionGroups, InteractionTestMode, PhysicsWorld, RigidBodyBuilder,
+    RigidBodyHandle, SpringCoefficients,
 };
-use rapier3d_urdf::{UrdfMultibodyOptions, UrdfRobotHandles};
+use rapier3d_urdf::UrdfRobot;
 
 use crate::geometry::cylinder_rotation;
 use crate::grasp::sampling::{Cylinder, TableConfig};
 use crate::sim::arm::PreparedArm;
-use crate::sim::grip::{GripCommand, GripDrive, GripperAxis};
+use crate::sim::articulation::{self, ArmHandles};
+use crate::sim::grip::{GripCommand, GripDrive};
 use crate::sim::settings::{FrictionCombine, FrictionModelSetting, PhysicsSettings};
 
 /// Pose and vector conversions at the nalgebra ↔ Rapier border (from [`crate::geometry`]).
 pub use crate::geometry::{
     from_pose as pose_to_iso, from_vector as vec_to_na, to_pose as iso_to_pose,
 };
-
-/// Handles of the arm inside one trial world.
-pub struct ArmHandles {
-    /// A joint handle of the arm multibody (its first arm joint), to reach the multibody.
-    pub multibody: MultibodyJointHandle,
-    /// Multibody link id of each arm joint, in [`crate::robot::model::RobotModel::arm_joint_names`] order.
-    pub arm_links: Vec<usize>,
-    /// Index of each arm joint's coordinate in its link's joint coordinates (3 = revolute, 0 = prismatic).
-    pub arm_axes: Vec<usize>,
-    /// Motor axis of each arm joint.
-    pub arm_motor_axes: Vec<JointAxis>,
-    /// The gripper joints (drive first, then its followers).
-    pub gripper: Vec<GripperAxis>,
-    /// The rigid body whose pose times the prepared TCP offset is the TCP.
-    pub tcp_body: RigidBodyHandle,
-    /// Colliders of each pad link.
-    pub pad_colliders: [Vec<ColliderHandle>; 2],
-    /// Every arm rigid body, in link order (for runaway checks).
-    pub bodies: Vec<RigidBodyHandle>,
-}
-
-/// The motor axis of a one-DoF joint and the index of its coordinate in the link's joint
-/// coordinates: (LinX, 0) for a prismatic joint, (AngX, 3) for a revolute one.
-fn axis_of(prismatic: bool) -> (JointAxis, usize) {
-    if prismatic {
-        (JointAxis::LinX, 0)
-    } else {
-        (JointAxis::AngX, 3)
-    }
-}
 
 /// One trial's world and the handles the controller and checks need.
 pub struct TrialWorld {
@@ -96,6 +65,8 @@ pub fn integration_parameters(phys: &PhysicsSettings) -> IntegrationParameters {
         },
         contact_softness: soft,
         static_contact_softness: soft,
+        // The kinematic arm's gripper is on impulse joints: warm-started, its servos hold.
+        warmstart_joints: std::env::var("WSJ").is_err(),
         ..IntegrationParameters::default()
     }
 }
@@ -162,25 +133,12 @@ pub fn build(
     insert_table(&mut world, spec.table, rule);
     let (cylinder, cylinder_collider) =
         insert_cylinder(&mut world, cyl, phys, spec.cylinder_friction, rule);
-    let arm_handles = insert_arm(&mut world, arm, phys, rule);
-    {
-        let (mb, _) = world
-            .multibody_joints
-            .get_mut(arm_handles.multibody)
-            .expect("arm multibody");
-        place_home(mb, &mut world.bodies, &arm_handles, home, open);
-        if phys.gripper_followers.couples() {
-            couple_followers(mb, &arm_handles);
-        }
-        set_motors(mb, arm, phys, &arm_handles, home, grip);
-    }
-    // Rigid bodies were moved by hand: zero their velocities too.
-    for &b in &arm_handles.bodies {
-        if let Some(rb) = world.bodies.get_mut(b) {
-            rb.set_linvel(Vector::ZERO, false);
-            rb.set_angvel(Vector::ZERO, false);
-        }
-    }
+    let robot = robot_colliders(arm, phys, rule);
+    let arm_handles = articulation::insert(&mut world, arm, robot, phys, home, open);
+    let mut state = Vec::new();
+    articulation::gripper_state(&world, &arm_handles, &mut state);
+    let drives = grip.drives(&arm.gripper_mimics(), &state, GripCommand::Open);
+    articulation::write_gripper(&mut world, &arm_handles, &drives);
     TrialWorld {
         world,
         cylinder,
@@ -279,13 +237,13 @@ fn cylinder_shape(cyl: &Cylinder, sides: usize) -> ColliderBuilder {
     }
 }
 
-/// The arm: a multibody, self-contacts off, links weightless (gravity compensated), at q = 0.
-fn insert_arm(
-    world: &mut PhysicsWorld,
+/// The arm's links weightless (gravity compensated), their colliders with the settings'
+/// friction, meeting only the table and the cylinder.
+fn robot_colliders(
     arm: &PreparedArm,
     phys: &PhysicsSettings,
     rule: CoefficientCombineRule,
-) -> ArmHandles {
+) -> UrdfRobot {
     let mut robot = arm.robot.clone();
     for (i, link) in robot.links.iter_mut().enumerate() {
         link.body.set_gravity_scale(0.0, false);
@@ -302,140 +260,7 @@ fn insert_arm(
             c.collider.set_collision_groups(ARM_GROUPS);
         }
     }
-    let handles = robot.insert_using_multibody_joints(
-        &mut world.bodies,
-        &mut world.colliders,
-        &mut world.multibody_joints,
-        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-    );
-    arm_handles(world, arm, &handles)
-}
-
-/// Finds the multibody links, axes, colliders and bodies of the inserted arm.
-fn arm_handles(
-    world: &PhysicsWorld,
-    arm: &PreparedArm,
-    handles: &UrdfRobotHandles<Option<MultibodyJointHandle>>,
-) -> ArmHandles {
-    let joint_handle = |j: usize| {
-        handles.joints[j]
-            .joint
-            .expect("arm joint inserted in multibody")
-    };
-    let link_of = |j: usize| {
-        world
-            .multibody_joints
-            .get(joint_handle(j))
-            .map(|(_, id)| id)
-            .expect("joint in multibody")
-    };
-    let pad_colliders = |k: usize| {
-        handles.links[arm.pad_link_ids[k]]
-            .colliders
-            .iter()
-            .map(|c| c.handle)
-            .collect()
-    };
-    ArmHandles {
-        multibody: joint_handle(arm.arm_joint_ids[0]),
-        arm_links: arm.arm_joint_ids.iter().map(|&j| link_of(j)).collect(),
-        arm_axes: arm.arm_prismatic.iter().map(|&p| axis_of(p).1).collect(),
-        arm_motor_axes: arm.arm_prismatic.iter().map(|&p| axis_of(p).0).collect(),
-        gripper: arm
-            .gripper_joints
-            .iter()
-            .map(|g| {
-                let (axis, coord) = axis_of(g.prismatic);
-                GripperAxis {
-                    link: link_of(g.id),
-                    axis,
-                    coord,
-                    mimic: g.mimic,
-                }
-            })
-            .collect(),
-        tcp_body: handles.links[arm.tcp_link_id].body,
-        pad_colliders: [pad_colliders(0), pad_colliders(1)],
-        bodies: handles.links.iter().map(|l| l.body).collect(),
-    }
-}
-
-/// Joints were inserted at q = 0: writes home and the open gripper, runs forward
-/// kinematics, moves the bodies there and zeroes the joint velocities.
-fn place_home(
-    mb: &mut Multibody,
-    bodies: &mut RigidBodySet,
-    h: &ArmHandles,
-    home: &[f64],
-    open: f64,
-) {
-    // Settle the root type and dof count, taking the root pose from its body (the base).
-    mb.forward_kinematics(bodies, true);
-    let mut disp = vec![0.0f32; mb.ndofs()];
-    for (k, &l) in h.arm_links.iter().enumerate() {
-        let a = mb.link(l).expect("arm link").assembly_id();
-        disp[a] = home[k] as f32;
-    }
-    for g in &h.gripper {
-        let a = mb.link(g.link).expect("gripper link").assembly_id();
-        disp[a] = g.mimic.value(open) as f32;
-    }
-    mb.apply_displacements(&disp);
-    mb.forward_kinematics(bodies, false);
-    mb.update_rigid_bodies(bodies, true);
-    mb.generalized_velocity_mut().fill(0.0);
-}
-
-/// Every follower holds its URDF mimic relation to the drive (ignored by the loader) as a
-/// multibody DoF coupling: q_follower = multiplier · q_drive + offset.
-fn couple_followers(mb: &mut Multibody, h: &ArmHandles) {
-    let d = h.gripper[0];
-    let drive = mb.link(d.link).expect("drive").link_id();
-    for g in &h.gripper[1..] {
-        let coupling = MultibodyDofCoupling {
-            link1: drive,
-            dof1: 0,
-            axis1: d.coord,
-            link2: mb.link(g.link).expect("follower").link_id(),
-            dof2: 0,
-            axis2: g.coord,
-            coeff: g.mimic.multiplier as f32,
-            offset: g.mimic.offset as f32,
-        };
-        mb.add_dof_coupling(coupling);
-    }
-}
-
-/// Acceleration-based motors on every arm joint, aimed at home, and the gripper's, holding
-/// it open (see [`GripDrive::apply`]).
-fn set_motors(
-    mb: &mut Multibody,
-    arm: &PreparedArm,
-    phys: &PhysicsSettings,
-    h: &ArmHandles,
-    home: &[f64],
-    grip: &GripDrive,
-) {
-    for (k, &l) in h.arm_links.iter().enumerate() {
-        let data = &mut mb.link_mut(l).expect("arm link").joint.data;
-        let ax = h.arm_motor_axes[k];
-        data.set_motor_model(ax, MotorModel::AccelerationBased);
-        data.set_motor(
-            ax,
-            home[k] as f32,
-            0.0,
-            phys.arm_kp as f32,
-            phys.arm_kd as f32,
-        );
-        data.set_motor_max_force(ax, (arm.arm_efforts[k] * phys.arm_effort_scale) as f32);
-    }
-    for (k, g) in h.gripper.iter().enumerate() {
-        if grip.has_motor(k) {
-            let data = &mut mb.link_mut(g.link).expect("gripper link").joint.data;
-            data.set_motor_model(g.axis, MotorModel::AccelerationBased);
-        }
-    }
-    grip.apply(mb, &h.gripper, GripCommand::Open);
+    robot
 }
 
 /// Centroid of a body as an f64 point.
