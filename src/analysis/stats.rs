@@ -1,6 +1,7 @@
-//! Exact tail probabilities: the binomial lower tail and the hypergeometric lower tail
-//! behind the regression gate's one-sided Fisher exact test, and the exact McNemar test of
-//! paired outcomes that a sweep reports.
+//! The statistics of success rates: the Wilson interval of a rate, and exact tail
+//! probabilities: the binomial lower tail and the hypergeometric lower tail behind the
+//! regression gate's one-sided Fisher exact test, and the exact McNemar test of paired
+//! outcomes that a sweep reports.
 //!
 //! Hand-written, not `statrs`: statrs is not a dependency, and its hypergeometric CDF sums
 //! pmf terms built from ln Γ (`ln_binomial`) from 0 up, which costs O(k) per call and loses
@@ -17,6 +18,27 @@
 //! is small, which keeps ~1e-14 relative accuracy for n up to 1e7 and beyond. Tails are
 //! summed from the point probability with the exact term ratio, always over the tail below
 //! the mean (the other tail by complement), stopping when a term falls below ε·sum.
+
+/// Wilson score interval for `k` successes in `n` trials at normal quantile `z`
+/// (z = 1.959964 for 95%): (p̂ + z²/2n ± z √(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n).
+pub fn wilson(k: u64, n: u64, z: f64) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let n_f = n as f64;
+    let p = k as f64 / n_f;
+    let z2 = z * z;
+    let denom = 1.0 + z2 / n_f;
+    let centre = p + z2 / (2.0 * n_f);
+    let half = z * (p * (1.0 - p) / n_f + z2 / (4.0 * n_f * n_f)).sqrt();
+    [
+        ((centre - half) / denom).max(0.0),
+        ((centre + half) / denom).min(1.0),
+    ]
+}
+
+/// z for a two-sided 95% interval.
+pub const Z95: f64 = 1.959_963_984_540_054;
 
 /// successes / trials, 0 for no trials.
 pub fn rate(k: u64, n: u64) -> f64 {
@@ -427,5 +449,27 @@ mod tests {
             prev = c;
         }
         assert!((total - 1.0).abs() < 1e-14);
+    }
+
+    /// Values from statsmodels `proportion_confint(k, n, alpha=0.05, method="wilson")`.
+    #[test]
+    fn wilson_matches_known_values() {
+        let cases = [
+            (50u64, 100u64, [0.403_831_7, 0.596_168_3]),
+            (0, 10, [0.0, 0.277_532_8]),
+            (10, 10, [0.722_467_2, 1.0]),
+            (81, 263, [0.255_288_5, 0.366_209_6]),
+        ];
+        for (k, n, want) in cases {
+            let got = wilson(k, n, Z95);
+            assert!(
+                (got[0] - want[0]).abs() < 1e-6,
+                "{k}/{n}: {got:?} vs {want:?}"
+            );
+            assert!(
+                (got[1] - want[1]).abs() < 1e-6,
+                "{k}/{n}: {got:?} vs {want:?}"
+            );
+        }
     }
 }

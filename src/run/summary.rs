@@ -1,38 +1,18 @@
 //! The run summary (`summary.json`): outcome, candidate and rejection counts folded
-//! incrementally from trial records (memory does not grow with the number of trials), the
-//! Wilson interval of the success rate, and the terminal rendering.
+//! incrementally from trial records (memory does not grow with the number of trials), and
+//! the terminal rendering.
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::stats::{wilson, Z95};
 use crate::grasp::acceptance::Rejection;
 use crate::outcome::Outcome;
 use crate::run::record::TrialRecord;
 
 /// The harness version recorded in every output file.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
-
-/// Wilson score interval for `k` successes in `n` trials at normal quantile `z`
-/// (z = 1.959964 for 95%): (p̂ + z²/2n ± z √(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n).
-pub fn wilson(k: u64, n: u64, z: f64) -> [f64; 2] {
-    if n == 0 {
-        return [0.0, 1.0];
-    }
-    let n_f = n as f64;
-    let p = k as f64 / n_f;
-    let z2 = z * z;
-    let denom = 1.0 + z2 / n_f;
-    let centre = p + z2 / (2.0 * n_f);
-    let half = z * (p * (1.0 - p) / n_f + z2 / (4.0 * n_f * n_f)).sqrt();
-    [
-        ((centre - half) / denom).max(0.0),
-        ((centre + half) / denom).min(1.0),
-    ]
-}
-
-/// z for a two-sided 95% interval.
-pub const Z95: f64 = 1.959_963_984_540_054;
 
 /// The category of an `unstable_reason`, for the summary: what kind of blow-up it was.
 pub fn unstable_category(reason: &str) -> &'static str {
@@ -345,32 +325,5 @@ impl Summary {
             self.trials_per_second, self.threads, self.wall_seconds
         ));
         s
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Values from statsmodels `proportion_confint(k, n, alpha=0.05, method="wilson")`.
-    #[test]
-    fn wilson_matches_known_values() {
-        let cases = [
-            (50u64, 100u64, [0.403_831_7, 0.596_168_3]),
-            (0, 10, [0.0, 0.277_532_8]),
-            (10, 10, [0.722_467_2, 1.0]),
-            (81, 263, [0.255_288_5, 0.366_209_6]),
-        ];
-        for (k, n, want) in cases {
-            let got = wilson(k, n, Z95);
-            assert!(
-                (got[0] - want[0]).abs() < 1e-6,
-                "{k}/{n}: {got:?} vs {want:?}"
-            );
-            assert!(
-                (got[1] - want[1]).abs() < 1e-6,
-                "{k}/{n}: {got:?} vs {want:?}"
-            );
-        }
     }
 }

@@ -11,11 +11,11 @@
 use std::path::Path;
 
 use crate::analysis::stats::mcnemar_exact;
+use crate::analysis::stats::{wilson, Z95};
 use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
 use crate::run::runner::RunSettings;
-use crate::run::summary::{wilson, Z95};
 use crate::run::verify::verify_complete;
 use crate::sweep::definition::{Point, SweepDef, SWEEP_CSV};
 

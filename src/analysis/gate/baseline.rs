@@ -11,8 +11,9 @@ use crate::analysis::gate::counts::Counts;
 use crate::analysis::gate::diff::settings_diff;
 use crate::analysis::gate::error::{invalid, GateError};
 use crate::analysis::stats::rate;
+use crate::analysis::stats::{wilson, Z95};
 use crate::run::runner::RunSettings;
-use crate::run::summary::{wilson, Summary, Z95};
+use crate::run::summary::Summary;
 
 /// The `format_version` this module writes and the only one it reads.
 pub const FORMAT_VERSION: u32 = 1;

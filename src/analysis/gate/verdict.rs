@@ -10,7 +10,7 @@ use crate::analysis::gate::baseline::Entry;
 use crate::analysis::gate::counts::Counts;
 use crate::analysis::gate::error::{invalid, GateError};
 use crate::analysis::stats::{fisher_one_sided_lower, rate};
-use crate::run::summary::{wilson, Z95};
+use crate::analysis::stats::{wilson, Z95};
 
 /// Default significance level of the one-sided test.
 pub const DEFAULT_ALPHA: f64 = 0.01;

@@ -12,8 +12,9 @@ use crate::analysis::report::measures::measure_figure;
 use crate::analysis::report::plots::{outcome_color, Figure};
 use crate::analysis::report::rates::rate_figure;
 use crate::analysis::report::run_folder::RunMeta;
+use crate::analysis::stats::{wilson, Z95};
 use crate::error::{HarnessError, Result};
-use crate::run::summary::{wilson, VERSION, Z95};
+use crate::run::summary::VERSION;
 
 /// The default output file: `report.html` in the first run's folder.
 pub fn default_output(runs: &[PathBuf]) -> Option<PathBuf> {

@@ -10,8 +10,8 @@ use crate::analysis::report::data::{Analysed, ParamSpec, RATE_BINS};
 use crate::analysis::report::plots::{
     run_color, svg_plot, tick, Chart2d, Figure, Mark, PlotResult,
 };
+use crate::analysis::stats::{wilson, Z95};
 use crate::error::Result;
-use crate::run::summary::{wilson, Z95};
 
 /// One run's points: (x, Wilson low, rate, Wilson high), percent.
 type RatePoints = Vec<(f64, f64, f64, f64)>;
