@@ -85,6 +85,11 @@ pub const MAX_ANGLE_COUNT: usize = 1000;
 pub const MAX_RADII: usize = 100;
 
 impl SweepParams {
+    /// The number of candidates: the primary, `angle_count` angles and the radii (eqs. 9–10).
+    pub fn candidate_count(&self) -> usize {
+        1 + self.angle_count + self.radii.len()
+    }
+
     /// Checks the standoff, the angle step and the radii, and the documented bounds
     /// [`MAX_ANGLE_COUNT`] and [`MAX_RADII`]; messages name `sweep.*`.
     pub fn validate(&self) -> Result<(), String> {
@@ -241,7 +246,7 @@ pub fn candidates(
     let b = basis(axis)?;
     let t0 = theta_min(&center, &b);
     let step = sweep.angle_step_deg.to_radians();
-    let mut out = Vec::with_capacity(1 + sweep.angle_count + sweep.radii.len());
+    let mut out = Vec::with_capacity(sweep.candidate_count());
     out.push(candidate_at(
         &center,
         &b,

@@ -165,7 +165,7 @@ impl RunSettings {
 
 /// A tally with every outcome, candidate index of `scene`'s sweep and rejection at zero.
 fn empty_tally(scene: &crate::scene::Scene) -> Tally {
-    Tally::new(1 + scene.sweep.angle_count + scene.sweep.radii.len())
+    Tally::new(scene.sweep.candidate_count())
 }
 
 /// The phrase for input files that differ: the first one changed, gone or new.

@@ -98,8 +98,7 @@ impl SceneInfo {
 
     /// Candidates of the sweep: 1 + angle_count + radii.
     pub(crate) fn candidates(&self) -> usize {
-        let s = self.sweep();
-        1 + s.angle_count + s.radii.len()
+        self.sweep().candidate_count()
     }
 }
 
