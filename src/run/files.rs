@@ -11,7 +11,7 @@ use crate::error::{HarnessError, Result};
 
 /// The per-trial rows ([`crate::run::csv`]).
 pub const TRIALS_CSV: &str = "trials.csv";
-/// The settings that identify the run ([`crate::run::runner::RunSettings`]).
+/// The settings that identify the run ([`crate::run::settings::RunSettings`]).
 pub const RUN_JSON: &str = "run.json";
 /// The counts of the rows written so far ([`crate::run::summary::Summary`]).
 pub const SUMMARY_JSON: &str = "summary.json";

@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::error::{HarnessError, Result};
 use crate::run::files::{read_json, RunFolder};
 use crate::run::inputs::check_inputs;
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
 use crate::run::verify::verify_complete;
 

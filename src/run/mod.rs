@@ -1,5 +1,5 @@
 //! Trials and runs: the CSV record, one trial end to end, the parallel runner with its
-//! ordered output, summaries, shards and replay, and what keeps a run folder's data whole:
+//! ordered output, the run's identity (`run.json`), summaries, shards and replay, and what keeps a run folder's data whole:
 //! its lock, the digest of its rows, their verification and the digests of its inputs.
 
 pub mod csv;
@@ -11,6 +11,7 @@ pub mod progress;
 pub mod record;
 pub mod replay;
 pub mod runner;
+pub mod settings;
 pub mod shards;
 pub mod summary;
 pub mod trial;

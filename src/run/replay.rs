@@ -12,7 +12,7 @@ use crate::run::csv::{csv_rows, read_rows};
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::inputs::check_inputs;
 use crate::run::record::TrialRecord;
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::trial::TrialContext;
 use crate::run::trial::TrialDetail;
 use crate::scene;

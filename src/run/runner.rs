@@ -1,6 +1,6 @@
 //! Runs many trials of one scene into a run folder: parallel on a rayon pool, rows written
 //! in trial order as chunks finish, the summary folded incrementally, with progress,
-//! interrupts and resume. Also the run's identity ([`RunSettings`]) and its [`Shard`].
+//! interrupts and resume.
 //!
 //! Memory is bounded by the chunk size, not the number of trials. Each chunk's rows are
 //! written with a single `write` call and flushed, so an interrupted or killed run leaves
@@ -16,172 +16,20 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-
 use crate::error::{HarnessError, Result};
 use crate::panics::{panic_message, with_quiet_panics};
 use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
-use crate::run::inputs::{absolute, input_files, InputFile};
+use crate::run::inputs::{absolute, input_files};
 use crate::run::lock::FolderLock;
 use crate::run::progress::RowsDigest;
 use crate::run::record::{Mode, TrialRecord};
+use crate::run::settings::{RunSettings, Shard};
 use crate::run::summary::{Summary, Tally, VERSION};
 use crate::run::trial::TrialContext;
 use crate::run::verify::verify_rows;
 use crate::scene::LoadedScene;
-
-/// A shard `index/count` (0-based index): trials `[index·T/count, (index+1)·T/count)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// 0-based shard index.
-    pub index: u64,
-    /// Number of shards.
-    pub count: u64,
-}
-
-impl Shard {
-    /// Parses `I/N` with 0 ≤ I < N (the run checks N ≤ trials).
-    pub fn parse(s: &str) -> Result<Self> {
-        let bad = || {
-            HarnessError::arg(
-                "--shard",
-                format!("`{s}`: expected I/N with 0 <= I < N, e.g. 0/4"),
-            )
-        };
-        let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        let index: u64 = i.trim().parse().map_err(|_| bad())?;
-        let count: u64 = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// The trial indices of this shard of a `trials`-trial run.
-    pub fn range(&self, trials: u64) -> std::ops::Range<u64> {
-        let lo = (self.index as u128 * trials as u128 / self.count as u128) as u64;
-        let hi = ((self.index + 1) as u128 * trials as u128 / self.count as u128) as u64;
-        lo..hi
-    }
-
-    /// `I/N`.
-    pub fn label(&self) -> String {
-        format!("{}/{}", self.index, self.count)
-    }
-}
-
-/// What identifies a run: everything that determines the bytes of `trials.csv`.
-/// Written as `run.json` at the start; `--resume` and `merge` compare it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunSettings {
-    /// Harness version.
-    pub harness_version: String,
-    /// Scene file path as given.
-    pub scene_file: String,
-    /// Scene name.
-    pub scene: String,
-    /// Full text of the scene file.
-    pub scene_text: String,
-    /// Text of the URDF the scene uses.
-    pub urdf_text: String,
-    /// Absolute path of the scene file: `replay` resolves the URDF against it.
-    #[serde(default)]
-    pub scene_abs: String,
-    /// Every file the run read (scene, URDF, meshes), with its SHA-256.
-    #[serde(default)]
-    pub inputs: Vec<InputFile>,
-    /// `--set` overrides.
-    pub overrides: Vec<String>,
-    /// Run seed.
-    pub seed: u64,
-    /// Trials in the whole run.
-    pub trials: u64,
-    /// Mode.
-    pub mode: Mode,
-    /// Shard, if any.
-    pub shard: Option<Shard>,
-}
-
-impl RunSettings {
-    /// What differs from `self` (the recorded, older settings) to `new`, one phrase each,
-    /// old value first: `"harness version 0.1.0 vs 0.2.0"`, `"scene file contents"`,
-    /// `"URDF contents"`, `"overrides [..] vs [..]"`, `"seed 4 vs 9"`, `"trials 10 vs 20"`,
-    /// `"mode dynamic vs kinematic"`, `"shard"`, in that order. The scene file path is
-    /// listed (`"scene file a vs b"`) only when nothing else differs: a moved but unchanged
-    /// scene file. The scene name is never listed (it comes from the scene text).
-    ///
-    /// Equal settings give an empty list. This is the run-side comparison that `--resume`
-    /// reports; it compares texts whole, not scene fields one by one.
-    pub fn differences(&self, new: &RunSettings) -> Vec<String> {
-        let (a, b) = (self, new);
-        let mut d = Vec::new();
-        if a.harness_version != b.harness_version {
-            d.push(format!(
-                "harness version {} vs {}",
-                a.harness_version, b.harness_version
-            ));
-        }
-        if a.scene_text != b.scene_text {
-            d.push("scene file contents".into());
-        }
-        if a.urdf_text != b.urdf_text {
-            d.push("URDF contents".into());
-        }
-        if d.is_empty() && a.inputs != b.inputs {
-            d.push(changed_inputs(&a.inputs, &b.inputs));
-        }
-        if a.overrides != b.overrides {
-            d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
-        }
-        if a.seed != b.seed {
-            d.push(format!("seed {} vs {}", a.seed, b.seed));
-        }
-        if a.trials != b.trials {
-            d.push(format!("trials {} vs {}", a.trials, b.trials));
-        }
-        if a.mode != b.mode {
-            d.push(format!("mode {} vs {}", a.mode.as_str(), b.mode.as_str()));
-        }
-        if a.shard != b.shard {
-            d.push("shard".into());
-        }
-        if (a.scene_file != b.scene_file || a.scene_abs != b.scene_abs) && d.is_empty() {
-            d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
-        }
-        d
-    }
-}
-
-impl RunSettings {
-    /// A tally with every key of this run's scene at zero, to recount its rows into.
-    pub fn empty_tally(&self) -> Result<Tally> {
-        let path = std::path::Path::new(&self.scene_file);
-        let loaded = crate::scene::load_str(path, &self.scene_text, &self.overrides)?;
-        Ok(empty_tally(&loaded.scene))
-    }
-}
-
-/// A tally with every outcome, candidate index of `scene`'s sweep and rejection at zero.
-fn empty_tally(scene: &crate::scene::Scene) -> Tally {
-    Tally::new(scene.sweep.candidate_count())
-}
-
-/// The phrase for input files that differ: the first one changed, gone or new.
-fn changed_inputs(old: &[InputFile], new: &[InputFile]) -> String {
-    for f in old {
-        match new.iter().find(|n| n.path == f.path) {
-            Some(n) if n.sha256 != f.sha256 => return format!("file {} changed", f.path),
-            None => return format!("file {} no longer read", f.path),
-            _ => {}
-        }
-    }
-    match new.iter().find(|n| !old.iter().any(|o| o.path == n.path)) {
-        Some(n) => format!("file {} newly read", n.path),
-        None => "input files".into(),
-    }
-}
+use rayon::prelude::*;
 
 /// A validated run request.
 pub struct RunConfig {
@@ -266,7 +114,7 @@ pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Re
     let settings = settings_of(cfg, ctx)?;
     let folder = RunFolder::new(&cfg.out);
     let range = cfg.shard.map_or(0..cfg.trials, |s| s.range(cfg.trials));
-    let mut tally = empty_tally(&ctx.scene);
+    let mut tally = Tally::new(ctx.scene.sweep.candidate_count());
     let (mut rows, start) = open_rows(cfg, &folder, &settings, range.clone(), &mut tally)?;
     let mut summary = new_summary(cfg, ctx);
 

@@ -13,7 +13,7 @@ use crate::run::files::{read_json, temp_path, write_json_temp, RunFolder, RUN_JS
 use crate::run::inputs::absolute;
 use crate::run::lock::FolderLock;
 use crate::run::progress::RowsDigest;
-use crate::run::runner::{RunSettings, Shard};
+use crate::run::settings::{RunSettings, Shard};
 use crate::run::summary::Summary;
 use crate::run::verify::verify_complete;
 

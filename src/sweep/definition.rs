@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
 use crate::run::record::Mode;
-use crate::run::runner::Shard;
+use crate::run::settings::Shard;
 use crate::run::summary::VERSION;
 use crate::sweep::values::{Vary, MAX_VALUES};
 

@@ -15,7 +15,7 @@ use crate::analysis::stats::{wilson, Z95};
 use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::verify::verify_complete;
 use crate::sweep::definition::{Point, SweepDef, SWEEP_CSV};
 

@@ -12,7 +12,7 @@ use crate::analysis::gate::diff::settings_diff;
 use crate::analysis::gate::error::{invalid, GateError};
 use crate::analysis::stats::rate;
 use crate::analysis::stats::{wilson, Z95};
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
 
 /// The `format_version` this module writes and the only one it reads.

@@ -12,7 +12,7 @@ use crate::grasp::sampling::{Placement, UniformRange};
 use crate::grasp::seed::SweepParams;
 use crate::run::files::read_json;
 use crate::run::record::{Mode, TrialRecord};
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
 use crate::scene::{OutcomeConfig, Scene};
 
