@@ -295,14 +295,7 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.robustness.validate()?;
     s.outcome.validate()?;
     check_step_count(&s.motion, &s.physics)?;
-    s.physics.validate().map_err(|m| {
-        if m.starts_with("physics.") {
-            m
-        } else {
-            format!("physics.{m}")
-        }
-    })?;
-    Ok(())
+    s.physics.validate()
 }
 
 /// Fewest arm joints that can reach a 6-D grasp pose.

@@ -212,12 +212,7 @@ fn steps_of(duration: f64, dt: f64) -> u64 {
 }
 
 #[allow(clippy::nonminimal_bool)] // written as !(ok) so NaN counts as bad
-fn check_inputs(
-    arm: &PreparedArm,
-    cyl: &Cylinder,
-    dur: &MotionConfig,
-    plan: &MotionPlan,
-) -> Result<(), String> {
+fn check_inputs(arm: &PreparedArm, cyl: &Cylinder, plan: &MotionPlan) -> Result<(), String> {
     let n = arm.n_arm;
     let ok_vec = |v: &[f64]| v.len() == n && v.iter().all(|x| x.is_finite());
     if !ok_vec(&plan.home) || !ok_vec(&plan.pregrasp) {
@@ -233,10 +228,6 @@ fn check_inputs(
     }
     if !(plan.gripper_open.is_finite() && plan.gripper_closed.is_finite()) {
         return Err("plan: the gripper's open and closed values must be finite".into());
-    }
-    let d = [dur.pregrasp, dur.approach, dur.close, dur.lift, dur.hold];
-    if !d.iter().all(|x| x.is_finite() && *x >= 0.0) || dur.pregrasp <= 0.0 {
-        return Err("durations must be finite, >= 0, pregrasp > 0".into());
     }
     if !(cyl.radius > 0.0 && cyl.height > 0.0 && cyl.mass > 0.0)
         || !cyl.center.coords.iter().all(|x| x.is_finite())
@@ -273,9 +264,10 @@ fn phases_of(cyl: &Cylinder) -> &'static [Phase] {
 
 /// Simulates one grasp trial: home → pre-grasp → [reach check] → approach → [knock check]
 /// → close → [contact check] → lift → hold → [contacts + lift]. The world is rebuilt on every
-/// call, so equal inputs give bit-identical results. Inconsistent inputs (wrong vector
-/// lengths, non-finite values) come back as `Unstable` with the reason; this never panics on them.
-/// `Err(Stopped)` once `stop` is requested (checked every step).
+/// call, so equal inputs give bit-identical results. The settings are the scene's, checked
+/// when it was loaded ([`crate::scene::validate`]); a plan or cylinder that does not fit the
+/// arm (wrong vector lengths, non-finite values) comes back as `Unstable` with the reason;
+/// this never panics on it. `Err(Stopped)` once `stop` is requested (checked every step).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     arm: &PreparedArm,
@@ -287,10 +279,7 @@ pub fn simulate(
     mut trace: Option<&mut dyn FnMut(&StepSample)>,
     stop: Stop,
 ) -> Result<DynamicResult, Stopped> {
-    if let Err(e) = spec
-        .validate()
-        .and_then(|_| check_inputs(arm, cyl, dur, plan))
-    {
+    if let Err(e) = check_inputs(arm, cyl, plan) {
         return Ok(DynamicResult {
             outcome: Outcome::Unstable,
             unstable_reason: Some(format!("bad input: {e}")),

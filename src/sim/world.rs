@@ -112,7 +112,8 @@ pub fn integration_parameters(phys: &PhysicsSettings) -> IntegrationParameters {
 }
 
 /// What a trial world is built from besides the arm and the cylinder: the physics settings,
-/// the table and the cylinder's friction, borrowed from the scene.
+/// the table and the cylinder's friction, borrowed from the scene (and checked when it was
+/// loaded, [`crate::scene::validate`]).
 #[derive(Clone, Copy, Debug)]
 pub struct WorldSpec<'a> {
     /// The scene's `[physics]`.
@@ -121,35 +122,6 @@ pub struct WorldSpec<'a> {
     pub table: &'a TableConfig,
     /// Friction coefficient of the cylinder (the scene's `cylinder.friction`).
     pub cylinder_friction: f64,
-}
-
-impl WorldSpec<'_> {
-    /// Checks the settings, the table and the friction; the error names the first bad field.
-    pub fn validate(&self) -> Result<(), String> {
-        self.physics.validate()?;
-        let t = self.table;
-        let positive = |name: &str, v: f64| {
-            (v.is_finite() && v > 0.0)
-                .then_some(())
-                .ok_or_else(|| format!("{name} = {v}: expected a finite number > 0"))
-        };
-        let non_negative = |name: &str, v: f64| {
-            (v.is_finite() && v >= 0.0)
-                .then_some(())
-                .ok_or_else(|| format!("{name} = {v}: expected a finite number >= 0"))
-        };
-        non_negative("cylinder.friction", self.cylinder_friction)?;
-        non_negative("table.friction", t.friction)?;
-        positive("table.size[0]", t.size[0])?;
-        positive("table.size[1]", t.size[1])?;
-        positive("table.thickness", t.thickness)?;
-        for (i, c) in t.center.iter().enumerate() {
-            if !c.is_finite() {
-                return Err(format!("table.center[{i}] = {c}: expected a finite number"));
-            }
-        }
-        Ok(())
-    }
 }
 
 /// Builds the world: table, cylinder, arm (fixed order, so results are bit-deterministic),
