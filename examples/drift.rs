@@ -7,7 +7,7 @@ fn main() {
     let sets: Vec<String> = std::env::args().skip(1).collect();
     let s = scene::load(std::path::Path::new("scenes/default.toml"), &sets).unwrap();
     let robot = RobotModel::load(&s.robot_files(), &s.scene.robot, &s.scene.gripper).unwrap();
-    let dynx = grasp_harness::run::trial::DynamicsContext::new(&robot, &s.scene).unwrap();
+    let arm = grasp_harness::sim::arm::PreparedArm::new(&robot).unwrap();
     let home = robot.home.clone();
     let plan = MotionPlan {
         home: home.clone(),
@@ -33,12 +33,10 @@ fn main() {
             held: false,
         };
         let res = simulate(
-            &dynx.arm,
+            &arm,
             &spec,
-            &dynx.world_spec(),
-            &dynx.motion,
+            &s.sim_config(),
             &plan,
-            &dynx.thresholds,
             None,
             grasp_harness::stop::Stop::NEVER,
         )

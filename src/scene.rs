@@ -15,10 +15,11 @@ use crate::grasp::sweep::SweepConfig;
 use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
 use crate::robot::model::{RobotConfig, RobotFiles};
-use crate::sim::motion::MotionConfig;
+use crate::sim::motion::{MotionConfig, PlanConfig};
 use crate::sim::robust::RobustConfig;
 use crate::sim::settings::PhysicsSettings;
-use crate::sim::simulate::Thresholds;
+use crate::sim::simulate::{SimConfig, Thresholds};
+use crate::sim::world::WorldSpec;
 
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
@@ -79,6 +80,37 @@ impl Scene {
             acceptance: &self.acceptance,
             table: &self.table,
         }
+    }
+
+    /// The sections the motion plan of a dynamic trial reads.
+    pub fn plan_config(&self) -> PlanConfig<'_> {
+        PlanConfig {
+            motion: &self.motion,
+            robustness: &self.robustness,
+            ik: &self.ik,
+        }
+    }
+
+    /// The sections the simulation of a dynamic trial reads.
+    pub fn sim_config(&self) -> SimConfig<'_> {
+        SimConfig {
+            world: WorldSpec {
+                physics: &self.physics,
+                table: &self.table,
+                cylinder_friction: self.cylinder.friction,
+            },
+            motion: &self.motion,
+            thresholds: &self.outcome,
+        }
+    }
+}
+
+impl std::ops::Deref for LoadedScene {
+    type Target = Scene;
+
+    /// The scene's fields.
+    fn deref(&self) -> &Scene {
+        &self.scene
     }
 }
 

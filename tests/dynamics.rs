@@ -190,7 +190,7 @@ fn a_cylinder_heavier_than_the_grip_can_hold_slips() {
 fn a_cylinder_in_the_arms_path_is_knocked() {
     let s = scene::load(&scene("default.toml"), &[]).unwrap();
     let ctx = TrialContext::new(&s, Mode::Dynamic, 4).unwrap();
-    let dynx = ctx.dynamics().expect("dynamic mode has physics");
+    let arm = ctx.arm().expect("dynamic mode has physics");
     let mut knocked = 0;
     let mut tried = 0;
     for k in 0..40 {
@@ -204,7 +204,7 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
             Stop::NEVER,
         )
         .unwrap();
-        let Some((cand, pre, grasp)) = &sw.accepted else {
+        let Some(accepted) = &sw.accepted else {
             continue;
         };
         if cyl.height < 0.12 {
@@ -214,17 +214,13 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
         // pre-grasp pose: right where the closed-in fingers and hand pass.
         let plan = grasp_harness::sim::motion::plan(
             &ctx.robot,
-            &ctx.scene.motion,
-            &ctx.scene.robustness,
-            &ctx.scene.ik,
-            cand,
+            &ctx.scene.plan_config(),
+            accepted,
             &cyl,
-            pre,
-            grasp,
             Stop::NEVER,
         )
         .unwrap();
-        let ee_z = cand.rotation.matrix().column(2).into_owned();
+        let ee_z = accepted.candidate.rotation.matrix().column(2).into_owned();
         let spec = Cylinder {
             center: cyl.center - 0.06 * ee_z,
             axis: cyl.axis,
@@ -234,12 +230,10 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
             held: false,
         };
         let res = simulate(
-            &dynx.arm,
+            arm,
             &spec,
-            &dynx.world_spec(),
-            &dynx.motion,
+            &ctx.scene.sim_config(),
             &plan,
-            &dynx.thresholds,
             None,
             Stop::NEVER,
         )

@@ -23,17 +23,37 @@ pub struct SweepConfig<'a> {
     pub table: &'a TableConfig,
 }
 
+/// The accepted candidate of a sweep with its two IK solutions.
+#[derive(Debug, Clone)]
+pub struct AcceptedGrasp {
+    /// The candidate (its index, kind, θ, standoff and pre-grasp pose).
+    pub candidate: GraspCandidate,
+    /// The IK solution at the pre-grasp pose (from home).
+    pub pre: IkSolution,
+    /// The IK solution at the grasp pose (warm-started from `pre`).
+    pub grasp: IkSolution,
+}
+
+/// A candidate the sweep rejected, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RejectedCandidate {
+    /// The candidate's index (0–16 for the seed's sweep).
+    pub index: usize,
+    /// Why it was rejected.
+    pub reason: Rejection,
+}
+
 /// The result of the candidate sweep.
 #[derive(Debug, Clone)]
 pub struct SweepResult {
-    /// The accepted candidate with its two IK solutions.
-    pub accepted: Option<(GraspCandidate, IkSolution, IkSolution)>,
+    /// The accepted candidate, if any.
+    pub accepted: Option<AcceptedGrasp>,
     /// Candidates tried.
     pub tried: u32,
     /// Rejections by reason, in [`Rejection::ALL`] order.
     pub rejections: [u32; 5],
-    /// Each rejected candidate's index and reason (for replay).
-    pub log: Vec<(usize, Rejection)>,
+    /// Each rejected candidate, in order (for replay).
+    pub log: Vec<RejectedCandidate>,
 }
 
 fn reject_of(kind: IkFailureKind) -> Rejection {
@@ -86,13 +106,20 @@ pub fn sweep(
         stop.check()?;
         match verdict {
             Ok((pre, grasp)) => {
-                out.accepted = Some((cand, pre, grasp));
+                out.accepted = Some(AcceptedGrasp {
+                    candidate: cand,
+                    pre,
+                    grasp,
+                });
                 return Ok(out);
             }
             Err(r) => {
                 let i = Rejection::ALL.iter().position(|x| *x == r).expect("listed");
                 out.rejections[i] += 1;
-                out.log.push((cand.index, r));
+                out.log.push(RejectedCandidate {
+                    index: cand.index,
+                    reason: r,
+                });
             }
         }
     }

@@ -8,7 +8,7 @@ use serde::ser::SerializeStruct;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::grasp::sampling::Cylinder;
-use crate::grasp::sweep::SweepResult;
+use crate::grasp::sweep::{AcceptedGrasp, SweepResult};
 use crate::outcome::Outcome;
 use crate::sim::simulate::DynamicColumns;
 
@@ -95,7 +95,11 @@ pub struct TrialRecord {
 /// The record fields known after the sweep (outcome `no_candidate`, no dynamic columns).
 pub fn base_record(seed: u64, trial: u64, cyl: &Cylinder, sw: &SweepResult) -> TrialRecord {
     let (candidate, kind, theta, standoff, iters, pe, re) = match &sw.accepted {
-        Some((c, pre, grasp)) => (
+        Some(AcceptedGrasp {
+            candidate: c,
+            pre,
+            grasp,
+        }) => (
             c.index as i32,
             c.kind.as_str().to_string(),
             Some(c.theta),

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
-use crate::grasp::sweep::SweepResult;
+use crate::grasp::sweep::{AcceptedGrasp, SweepResult};
 use crate::run::csv::{csv_rows, read_rows};
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::inputs::check_inputs;
@@ -156,11 +156,20 @@ fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> 
 /// its IK solutions.
 fn describe_sweep(t: &mut String, sweep: &SweepResult) {
     let _ = writeln!(t, "candidate sweep ({} tried):", sweep.tried);
-    for (i, reason) in &sweep.log {
-        let _ = writeln!(t, "  candidate {i:>2}: rejected ({})", reason.as_str());
+    for r in &sweep.log {
+        let _ = writeln!(
+            t,
+            "  candidate {:>2}: rejected ({})",
+            r.index,
+            r.reason.as_str()
+        );
     }
     match &sweep.accepted {
-        Some((cand, pre, grasp)) => {
+        Some(AcceptedGrasp {
+            candidate: cand,
+            pre,
+            grasp,
+        }) => {
             let _ = writeln!(
                 t,
                 "  candidate {:>2}: accepted ({}, theta {:.1} deg, standoff {:.3} m)",

@@ -2,20 +2,15 @@
 //! mode) → a [`TrialRecord`] with exactly one [`Outcome`].
 
 use crate::error::Result;
-use crate::grasp::sampling::TableConfig;
 use crate::grasp::sampling::{sample_cylinder, trial_rng, Cylinder};
-use crate::grasp::seed::GraspCandidate;
-use crate::grasp::sweep::{sweep, SweepResult};
+use crate::grasp::sweep::{sweep, AcceptedGrasp, SweepResult};
 use crate::outcome::Outcome;
-use crate::robot::ik::IkSolution;
 use crate::robot::model::RobotModel;
 use crate::run::record::{base_record, Mode, TrialRecord};
-use crate::scene::{LoadedScene, Scene};
+use crate::scene::LoadedScene;
 use crate::sim::arm::PreparedArm;
-use crate::sim::motion::{self, MotionConfig};
-use crate::sim::settings::PhysicsSettings;
-use crate::sim::simulate::{simulate, DynamicResult, StepSample, Thresholds};
-use crate::sim::world::WorldSpec;
+use crate::sim::motion;
+use crate::sim::simulate::{simulate, DynamicResult, StepSample};
 use crate::stop::{Stop, Stopped};
 
 /// Everything one trial computed.
@@ -32,8 +27,8 @@ pub struct TrialDetail {
 
 /// Everything a trial needs that does not change between trials.
 pub struct TrialContext {
-    /// The scene.
-    pub scene: Scene,
+    /// The scene as loaded (its sections through `Deref`).
+    pub scene: LoadedScene,
     /// The robot.
     pub robot: RobotModel,
     /// Run seed.
@@ -46,105 +41,18 @@ pub struct TrialContext {
 pub enum Physics {
     /// Sample, sweep and solve only: an accepted candidate is a success.
     Kinematic,
-    /// The whole simulated grasp.
-    Dynamic(Box<DynamicsContext>),
-}
-
-/// Physics that does not change between trials: the prepared arm, the settings and the
-/// surroundings the world is built from.
-pub struct DynamicsContext {
-    /// The arm as Rapier bodies and colliders, instantiated per trial.
-    pub arm: PreparedArm,
-    /// Physics settings (from the scene's `[physics]`).
-    pub physics: PhysicsSettings,
-    /// The table (from `[table]`).
-    pub table: TableConfig,
-    /// Friction coefficient of the cylinder (`cylinder.friction`).
-    pub cylinder_friction: f64,
-    /// Phase durations (from `[motion]`).
-    pub motion: MotionConfig,
-    /// Outcome thresholds (from `[outcome]`).
-    pub thresholds: Thresholds,
-}
-
-impl DynamicsContext {
-    /// Prepares the arm for Rapier from the robot model and the scene.
-    pub fn new(robot: &RobotModel, scene: &Scene) -> Result<Self> {
-        let arm = PreparedArm::new(robot)?;
-        Ok(DynamicsContext {
-            arm,
-            physics: scene.physics.clone(),
-            table: scene.table.clone(),
-            cylinder_friction: scene.cylinder.friction,
-            motion: scene.motion.clone(),
-            thresholds: scene.outcome.clone(),
-        })
-    }
-
-    /// What each trial world is built from besides the arm and the cylinder.
-    pub fn world_spec(&self) -> WorldSpec<'_> {
-        WorldSpec {
-            physics: &self.physics,
-            table: &self.table,
-            cylinder_friction: self.cylinder_friction,
-        }
-    }
-
-    /// Simulates the grasp and fills the outcome, the unstable reason and the dynamic
-    /// columns of `rec` (the one place a simulation result becomes record fields);
-    /// `Err(Stopped)` once `stop` is requested (`rec` is then meaningless).
-    #[allow(clippy::too_many_arguments)]
-    pub fn simulate_into(
-        &self,
-        robot: &RobotModel,
-        scene: &Scene,
-        cyl: &Cylinder,
-        cand: &GraspCandidate,
-        pre: &IkSolution,
-        grasp: &IkSolution,
-        rec: &mut TrialRecord,
-        trace: Option<&mut dyn FnMut(&StepSample)>,
-        stop: Stop,
-    ) -> Result<DynamicResult, Stopped> {
-        let plan = motion::plan(
-            robot,
-            &scene.motion,
-            &scene.robustness,
-            &scene.ik,
-            cand,
-            cyl,
-            pre,
-            grasp,
-            stop,
-        )?;
-        let res = simulate(
-            &self.arm,
-            cyl,
-            &self.world_spec(),
-            &self.motion,
-            &plan,
-            &self.thresholds,
-            trace,
-            stop,
-        )?;
-        rec.outcome = res.outcome;
-        rec.unstable_reason = res
-            .unstable_reason
-            .as_ref()
-            .map(|why| why.replace(['\n', '\r'], " "));
-        rec.dynamic = res.columns.clone();
-        Ok(res)
-    }
+    /// The whole simulated grasp, with the arm prepared as Rapier bodies and colliders
+    /// (instantiated per trial); the settings are the scene's, borrowed per trial.
+    Dynamic(Box<PreparedArm>),
 }
 
 impl TrialContext {
     /// The context of a run of `loaded` in `mode` with `seed`: loads the robot and, in
     /// dynamic mode, prepares the arm for Rapier.
     pub fn new(loaded: &LoadedScene, mode: Mode, seed: u64) -> Result<Self> {
-        let scene = &loaded.scene;
-        let mut robot = RobotModel::load(&loaded.robot_files(), &scene.robot, &scene.gripper)?;
-        robot.skip_touching_gripper_pairs(scene.acceptance.margin);
-        crate::scene::check_opening(scene, robot.gripper.opening).map_err(|m| {
+        let mut robot = RobotModel::load(&loaded.robot_files(), &loaded.robot, &loaded.gripper)?;
+        robot.skip_touching_gripper_pairs(loaded.acceptance.margin);
+        crate::scene::check_opening(loaded, robot.gripper.opening).map_err(|m| {
             crate::error::HarnessError::Scene {
                 file: loaded.path.clone(),
                 message: m,
@@ -152,10 +60,10 @@ impl TrialContext {
         })?;
         let physics = match mode {
             Mode::Kinematic => Physics::Kinematic,
-            Mode::Dynamic => Physics::Dynamic(Box::new(DynamicsContext::new(&robot, scene)?)),
+            Mode::Dynamic => Physics::Dynamic(Box::new(PreparedArm::new(&robot)?)),
         };
         Ok(TrialContext {
-            scene: scene.clone(),
+            scene: loaded.clone(),
             robot,
             seed,
             physics,
@@ -170,12 +78,26 @@ impl TrialContext {
         }
     }
 
-    /// The physics of dynamic trials (`None` in kinematic mode).
-    pub fn dynamics(&self) -> Option<&DynamicsContext> {
+    /// The arm prepared for Rapier (`None` in kinematic mode).
+    pub fn arm(&self) -> Option<&PreparedArm> {
         match &self.physics {
             Physics::Kinematic => None,
-            Physics::Dynamic(d) => Some(d),
+            Physics::Dynamic(arm) => Some(arm),
         }
+    }
+
+    /// Plans the motion of the accepted `grasp` of `cyl` and simulates it with `arm` and
+    /// the scene's settings; `Err(Stopped)` once `stop` is requested.
+    pub fn simulate(
+        &self,
+        arm: &PreparedArm,
+        cyl: &Cylinder,
+        grasp: &AcceptedGrasp,
+        trace: Option<&mut dyn FnMut(&StepSample)>,
+        stop: Stop,
+    ) -> Result<DynamicResult, Stopped> {
+        let plan = motion::plan(&self.robot, &self.scene.plan_config(), grasp, cyl, stop)?;
+        simulate(arm, cyl, &self.scene.sim_config(), &plan, trace, stop)
     }
 
     /// Runs trial `trial` to its end; never panics on its own (the runner still catches
@@ -217,18 +139,10 @@ impl TrialContext {
         match (&sweep.accepted, &self.physics) {
             (None, _) => record.outcome = Outcome::NoCandidate,
             (Some(_), Physics::Kinematic) => record.outcome = Outcome::Success,
-            (Some((cand, pre, grasp)), Physics::Dynamic(dynx)) => {
-                dynamic = Some(dynx.simulate_into(
-                    &self.robot,
-                    &self.scene,
-                    &cylinder,
-                    cand,
-                    pre,
-                    grasp,
-                    &mut record,
-                    trace,
-                    stop,
-                )?);
+            (Some(grasp), Physics::Dynamic(arm)) => {
+                let res = self.simulate(arm, &cylinder, grasp, trace, stop)?;
+                set_dynamic(&mut record, &res);
+                dynamic = Some(res);
             }
         }
         Ok(TrialDetail {
@@ -254,4 +168,15 @@ impl TrialContext {
         rec.unstable_reason = Some(format!("panic: {}", message.replace(['\n', '\r'], " ")));
         rec
     }
+}
+
+/// Fills the outcome, the unstable reason and the dynamic columns of `rec` from a
+/// simulation result (the one place a simulation result becomes record fields).
+fn set_dynamic(rec: &mut TrialRecord, res: &DynamicResult) {
+    rec.outcome = res.outcome;
+    rec.unstable_reason = res
+        .unstable_reason
+        .as_ref()
+        .map(|why| why.replace(['\n', '\r'], " "));
+    rec.dynamic = res.columns.clone();
 }

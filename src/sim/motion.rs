@@ -5,8 +5,8 @@ use nalgebra::{Isometry3, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::grasp::sampling::Cylinder;
-use crate::grasp::seed::GraspCandidate;
-use crate::robot::ik::{self, IkParams, IkSolution};
+use crate::grasp::sweep::AcceptedGrasp;
+use crate::robot::ik::{self, IkParams};
 use crate::robot::model::RobotModel;
 use crate::sim::robust::{plan_tugs, RobustConfig, Tug};
 use crate::stop::{Stop, Stopped};
@@ -105,22 +105,38 @@ pub fn min_jerk(tau: f64) -> (f64, f64) {
     (s, ds)
 }
 
-/// Joint waypoints for a straight TCP line from `from` to `to` (same orientation), equally
-/// spaced in time with min-jerk spacing along the line, each IK solve warm-started from the
-/// previous one. The first waypoint is `q_from`, the last `q_to` when given. A waypoint that
+/// A straight TCP line: its two ends, the joint solution at the start and, if known, at
+/// the end.
+#[derive(Clone, Copy, Debug)]
+pub struct Line<'a> {
+    /// TCP pose at the start.
+    pub from: &'a Isometry3<f64>,
+    /// TCP pose at the end.
+    pub to: &'a Isometry3<f64>,
+    /// Joint solution at `from`: the first waypoint.
+    pub q_from: &'a [f64],
+    /// Joint solution at `to`, the last waypoint when given (else solved by IK).
+    pub q_to: Option<&'a [f64]>,
+}
+
+/// `n` joint waypoints along `line` (same orientation at both ends), equally spaced in time
+/// with min-jerk spacing along the line, each IK solve warm-started from the previous one.
+/// The first waypoint is `line.q_from`, the last `line.q_to` when given. A waypoint that
 /// does not solve is interpolated in joint space between its neighbours' solutions.
 /// `Err(Stopped)` once `stop` is requested (checked per waypoint and inside each solve).
-#[allow(clippy::too_many_arguments)]
 pub fn line_waypoints(
     robot: &RobotModel,
     n: usize,
     ik: &IkParams,
-    from: &Isometry3<f64>,
-    to: &Isometry3<f64>,
-    q_from: &[f64],
-    q_to: Option<&[f64]>,
+    line: Line,
     stop: Stop,
 ) -> Result<Vec<Vec<f64>>, Stopped> {
+    let Line {
+        from,
+        to,
+        q_from,
+        q_to,
+    } = line;
     let mut out: Vec<Option<Vec<f64>>> = Vec::with_capacity(n);
     out.push(Some(q_from.to_vec()));
     let mut prev = q_from.to_vec();
@@ -173,44 +189,54 @@ pub fn line_waypoints(
     Ok(filled)
 }
 
-/// The motion plan of an accepted candidate: home → pre-grasp → straight approach to the
-/// grasp → straight lift by `motion.lift_height` in world z → the `robust` tugs, if on.
+/// The scene sections a motion plan reads, borrowed from the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanConfig<'a> {
+    /// Phase durations, lift height and waypoints (`[motion]`).
+    pub motion: &'a MotionConfig,
+    /// The tugs after the hold (`[robustness]`).
+    pub robustness: &'a RobustConfig,
+    /// The IK solver of the waypoints (`[ik]`).
+    pub ik: &'a IkParams,
+}
+
+/// The motion plan of an accepted grasp: home → pre-grasp → straight approach to the
+/// grasp → straight lift by `motion.lift_height` in world z → the robustness tugs, if on.
 /// `Err(Stopped)` once `stop` is requested.
-#[allow(clippy::too_many_arguments)]
 pub fn plan(
     robot: &RobotModel,
-    motion: &MotionConfig,
-    robust: &RobustConfig,
-    ik: &IkParams,
-    cand: &GraspCandidate,
+    cfg: &PlanConfig,
+    accepted: &AcceptedGrasp,
     cyl: &Cylinder,
-    pre: &IkSolution,
-    grasp: &IkSolution,
     stop: Stop,
 ) -> Result<MotionPlan, Stopped> {
+    let PlanConfig {
+        motion,
+        robustness: robust,
+        ik,
+    } = *cfg;
+    let AcceptedGrasp {
+        candidate: cand,
+        pre,
+        grasp,
+    } = accepted;
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
-    let approach = line_waypoints(
-        robot,
-        motion.line_waypoints,
-        ik,
-        &pre_tcp,
-        &grasp_tcp,
-        &pre.q,
-        Some(&grasp.q),
-        stop,
-    )?;
+    let approach = Line {
+        from: &pre_tcp,
+        to: &grasp_tcp,
+        q_from: &pre.q,
+        q_to: Some(&grasp.q),
+    };
+    let approach = line_waypoints(robot, motion.line_waypoints, ik, approach, stop)?;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
-    let lift = line_waypoints(
-        robot,
-        motion.line_waypoints,
-        ik,
-        &grasp_tcp,
-        &lift_tcp,
-        &grasp.q,
-        None,
-        stop,
-    )?;
+    let lift = Line {
+        from: &grasp_tcp,
+        to: &lift_tcp,
+        q_from: &grasp.q,
+        q_to: None,
+    };
+    let lift = line_waypoints(robot, motion.line_waypoints, ik, lift, stop)?;
     let lifted_q = lift.last().expect("a waypoint");
     let tugs = if cyl.held {
         Vec::new()

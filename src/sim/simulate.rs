@@ -262,20 +262,29 @@ fn phases_of(cyl: &Cylinder) -> &'static [Phase] {
     }
 }
 
+/// The scene sections a simulated trial reads, borrowed from the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct SimConfig<'a> {
+    /// The world besides the arm and the cylinder: `[physics]`, `[table]`, the cylinder's
+    /// friction.
+    pub world: WorldSpec<'a>,
+    /// Phase durations (`[motion]`).
+    pub motion: &'a MotionConfig,
+    /// Outcome thresholds (`[outcome]`).
+    pub thresholds: &'a Thresholds,
+}
+
 /// Simulates one grasp trial: home → pre-grasp → [reach check] → approach → [knock check]
 /// → close → [contact check] → lift → hold → [contacts + lift]. The world is rebuilt on every
 /// call, so equal inputs give bit-identical results. The settings are the scene's, checked
 /// when it was loaded ([`crate::scene::validate`]); a plan or cylinder that does not fit the
 /// arm (wrong vector lengths, non-finite values) comes back as `Unstable` with the reason;
 /// this never panics on it. `Err(Stopped)` once `stop` is requested (checked every step).
-#[allow(clippy::too_many_arguments)]
 pub fn simulate(
     arm: &PreparedArm,
     cyl: &Cylinder,
-    spec: &WorldSpec,
-    dur: &MotionConfig,
+    cfg: &SimConfig,
     plan: &MotionPlan,
-    thr: &Thresholds,
     mut trace: Option<&mut dyn FnMut(&StepSample)>,
     stop: Stop,
 ) -> Result<DynamicResult, Stopped> {
@@ -289,7 +298,7 @@ pub fn simulate(
             },
         });
     }
-    let mut run = TrialRun::new(arm, cyl, spec, dur, plan, thr, stop);
+    let mut run = TrialRun::new(arm, cyl, &cfg.world, cfg.motion, plan, cfg.thresholds, stop);
     let (outcome, unstable_reason) = run.run(phases_of(cyl), &mut trace)?;
     run.cols.sim_steps = Some(run.step);
     Ok(DynamicResult {
