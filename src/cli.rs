@@ -18,14 +18,14 @@ use crate::run::files::RunFolder;
 use crate::run::finished::finished_run;
 use crate::run::lock::FolderLock;
 use crate::run::record::Mode;
-use crate::run::runner::{run_locked, RunConfig};
+use crate::run::request::{run_name, RunOptions, RunRequest};
+use crate::run::runner::run_locked;
 use crate::run::settings::Shard;
-use crate::run::trial::TrialContext;
 use crate::scene;
 use crate::sim::arm::PreparedArm;
-use crate::sweep::definition::{holds_sweep, Point, SweepDef};
+use crate::sweep::definition::{holds_sweep, SweepDef};
 use crate::sweep::page::write_sweep_report;
-use crate::sweep::runner::{run_sweep, SweepOptions};
+use crate::sweep::runner::{run_sweep, SweepRun};
 use crate::sweep::table::SweepRow;
 use crate::sweep::values::parse_vary;
 
@@ -239,24 +239,20 @@ fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf,
         (e.trials, e.seed)
     };
     let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from("results").join(format!("check-{}-{}", loaded.scene.name, a.mode.as_str()))
+        PathBuf::from("results").join(format!("check-{}-{}", loaded.name, a.mode.as_str()))
     });
-    let args = RunArgs {
-        scene: Some(scene_path),
+    let opts = RunOptions {
         trials,
         seed,
         mode: a.mode,
         threads: a.threads,
         out: Some(out.clone()),
-        shard: None,
-        resume: false,
         force: true,
-        set: a.set.clone(),
-        quiet: a.quiet,
-        report: false,
+        progress: !a.quiet,
+        by_check: true,
+        ..RunOptions::default()
     };
-    let (mut cfg, ctx) = prepare_run(&args)?;
-    cfg.by_check = true;
+    let req = RunRequest::new(loaded, opts)?;
     let lock = FolderLock::take(&out)?;
     let folder = RunFolder::new(&out);
     if folder.holds_run() && !folder.check_mark.exists() && !a.force {
@@ -265,7 +261,7 @@ fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf,
             out.display()
         )));
     }
-    run_locked(&cfg, &ctx, &lock)?;
+    run_locked(&req, &lock)?;
     Ok((out, lock))
 }
 
@@ -480,66 +476,34 @@ pub fn default_scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml")
 }
 
-/// The most worker threads a run accepts (`--threads`).
-pub const MAX_THREADS: usize = 1024;
-
-/// Validates run arguments into a run configuration and the trial context.
-pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
-    if a.trials == 0 {
-        return Err(HarnessError::arg("--trials", "must be at least 1"));
-    }
-    let threads = match a.threads {
-        Some(n) if !(1..=MAX_THREADS).contains(&n) => {
-            return Err(HarnessError::arg(
-                "--threads",
-                format!("{n}: must be 1..={MAX_THREADS}"),
-            ))
-        }
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS)),
-    };
-    let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
-    if let Some(s) = shard {
-        if s.count > a.trials {
-            return Err(HarnessError::arg(
-                "--shard",
-                format!(
-                    "{}: {} shards of a {}-trial run; need N <= trials (every shard holds a trial)",
-                    s.label(),
-                    s.count,
-                    a.trials
-                ),
-            ));
-        }
-    }
-    let scene_path = a.scene.clone().unwrap_or_else(default_scene);
-    let loaded = scene::load(&scene_path, &a.set)?;
-    let ctx = TrialContext::new(&loaded, a.mode, a.seed)?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        let mut name = format!("{}-{}-{}", loaded.scene.name, a.seed, a.trials);
-        if a.mode == Mode::Kinematic {
-            name.push_str("-kinematic");
-        }
-        if let Some(s) = shard {
-            name.push_str(&format!("-shard{}of{}", s.index, s.count));
-        }
-        PathBuf::from("results").join(name)
-    });
-    let cfg = RunConfig {
-        scene: loaded,
+/// The run options of `run` arguments (and of a sweep's shared ones), checked in the order
+/// `--trials`, `--threads`, `--shard`.
+pub fn run_options(a: &RunArgs) -> Result<RunOptions> {
+    let mut opts = RunOptions {
         trials: a.trials,
         seed: a.seed,
         mode: a.mode,
-        threads,
-        out,
-        shard,
+        threads: a.threads,
+        out: a.out.clone(),
+        shard: None,
         resume: a.resume,
         force: a.force,
         progress: !a.quiet,
         by_check: false,
         progress_label: None,
     };
-    Ok((cfg, ctx))
+    opts.check()?;
+    opts.shard = a.shard.as_deref().map(Shard::parse).transpose()?;
+    opts.check()?;
+    Ok(opts)
+}
+
+/// The run request of `run` arguments: the options checked, then the scene loaded with
+/// its `--set` overrides.
+pub fn run_request(a: &RunArgs) -> Result<RunRequest> {
+    let opts = run_options(a)?;
+    let scene_path = a.scene.clone().unwrap_or_else(default_scene);
+    RunRequest::new(scene::load(&scene_path, &a.set)?, opts)
 }
 
 /// `pose`: the primary candidate as the JSON of SPEC §6.
@@ -619,48 +583,49 @@ pub fn sweep(a: &SweepArgs) -> Result<SweepDone> {
         .iter()
         .map(|v| parse_vary(v))
         .collect::<Result<Vec<_>>>()?;
-    let (base, _) = prepare_run(&a.run)?;
-    let run = (a.run.seed, a.run.trials, a.run.mode, base.shard);
-    let scene_file = base.scene.path.display().to_string();
-    let mut def = SweepDef::new(scene_file, a.run.set.clone(), vary, run)?;
+    let opts = run_options(&a.run)?;
+    let scene_path = a.run.scene.clone().unwrap_or_else(default_scene);
+    let base = RunRequest::new(scene::load(&scene_path, &a.run.set)?, opts.clone())?;
+    let scene_file = scene_path.display().to_string();
+    let mut def = SweepDef::new(scene_file, a.run.set.clone(), vary, &opts)?;
     def.reference = reference_index(&def, a.reference.as_deref())?;
-    let prepare = |p: &Point| prepare_point(a, &def, p);
-    check_points(a, &def, &prepare)?;
-    let dir = a.run.out.clone().unwrap_or_else(|| sweep_dir(&base, &def));
-    let opts = SweepOptions {
+    let dir = a.run.out.clone().unwrap_or_else(|| {
+        let name = run_name(
+            &base.scene().name,
+            def.seed,
+            def.trials,
+            def.mode,
+            def.shard,
+        );
+        PathBuf::from("results").join(format!("sweep-{name}"))
+    });
+    let sweep = SweepRun {
+        def,
+        scene: scene_path,
         dir: dir.clone(),
-        resume: a.run.resume,
-        force: a.run.force,
-        progress: !a.run.quiet,
+        run: opts,
     };
-    let rows = run_sweep(&def, &opts, &prepare)?;
+    check_points(a, &sweep)?;
+    let rows = run_sweep(&sweep)?;
     if a.run.report {
         write_sweep_report(&dir, &dir.join("report.html"))?;
     }
-    Ok(SweepDone { def, dir, rows })
-}
-
-/// The run of point `p`: the sweep's run options with the point's overrides after `--set`.
-fn prepare_point(a: &SweepArgs, def: &SweepDef, p: &Point) -> Result<(RunConfig, TrialContext)> {
-    let mut args = a.run.clone();
-    args.set = def.overrides_of(p);
-    args.out = Some(PathBuf::from("."));
-    prepare_run(&args)
+    Ok(SweepDone {
+        def: sweep.def,
+        dir,
+        rows,
+    })
 }
 
 /// Loads every value of every field alone, then every point, before any run starts; an
 /// error names the `--vary` argument, the field and the value.
-fn check_points(
-    a: &SweepArgs,
-    def: &SweepDef,
-    prepare: &dyn Fn(&Point) -> Result<(RunConfig, TrialContext)>,
-) -> Result<()> {
-    let scene_path = a.run.scene.clone().unwrap_or_else(default_scene);
+fn check_points(a: &SweepArgs, sweep: &SweepRun) -> Result<()> {
+    let def = &sweep.def;
     for (arg, v) in a.vary.iter().zip(&def.vary) {
         for x in &v.values {
             let mut set = a.run.set.clone();
             set.push(v.set(x));
-            scene::load(&scene_path, &set).map_err(|e| {
+            scene::load(&sweep.scene, &set).map_err(|e| {
                 HarnessError::arg(
                     "--vary",
                     format!("`{arg}`: value `{x}` of field `{}`: {}", v.field, inner(&e)),
@@ -669,7 +634,7 @@ fn check_points(
         }
     }
     for p in def.points() {
-        prepare(&p).map_err(|e| {
+        sweep.point_request(&p).map_err(|e| {
             HarnessError::arg(
                 "--vary",
                 format!(
@@ -718,21 +683,6 @@ fn reference_index(def: &SweepDef, reference: Option<&str>) -> Result<usize> {
             ),
         )
     })
-}
-
-/// `results/sweep-<scene>-<seed>-<trials>` (`-kinematic`, `-shardIofN` appended).
-fn sweep_dir(base: &RunConfig, def: &SweepDef) -> PathBuf {
-    let mut name = format!(
-        "sweep-{}-{}-{}",
-        base.scene.scene.name, def.seed, def.trials
-    );
-    if def.mode == Mode::Kinematic {
-        name.push_str("-kinematic");
-    }
-    if let Some(s) = def.shard {
-        name.push_str(&format!("-shard{}of{}", s.index, s.count));
-    }
-    PathBuf::from("results").join(name)
 }
 
 /// The terminal table of a sweep: per value its field values, successes, rate with Wilson

@@ -96,16 +96,16 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
 }
 
 fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
-    let (cfg, ctx) = cli::prepare_run(r)?;
+    let req = cli::run_request(r)?;
     let _ = grasp_harness::run::runner::interrupt_flag();
-    let result = grasp_harness::run::runner::run(&cfg, &ctx);
-    let summary_path = cfg.out.join("summary.json");
+    let result = grasp_harness::run::runner::run(&req);
+    let summary_path = req.out.join("summary.json");
     let summary = match result {
         Ok(summary) => summary,
         Err(e @ HarnessError::Interrupted { .. }) => {
             // The finished trials are written: report what is there, then say interrupted.
             if r.report {
-                match cli::run_report(&cfg.out) {
+                match cli::run_report(&req.out) {
                     Ok(path) => {
                         warn_line(&format!("wrote {} (of the trials written)", path.display()))
                     }
@@ -119,11 +119,11 @@ fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
     say(&summary.human());
     say_line(&format!(
         "wrote {} and {}",
-        cfg.out.join("trials.csv").display(),
+        req.out.join("trials.csv").display(),
         summary_path.display()
     ));
     if r.report {
-        say_line(&format!("wrote {}", cli::run_report(&cfg.out)?.display()));
+        say_line(&format!("wrote {}", cli::run_report(&req.out)?.display()));
     }
     Ok(ExitCode::SUCCESS)
 }

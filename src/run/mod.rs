@@ -1,6 +1,7 @@
-//! Trials and runs: the CSV record, one trial end to end, the parallel runner with its
-//! ordered output, the run's identity (`run.json`), summaries, shards and replay, and what keeps a run folder's data whole:
-//! its lock, the digest of its rows, their verification and the digests of its inputs.
+//! Trials and runs: the CSV record, one trial end to end, the run request, the parallel
+//! runner with its ordered output, the run's identity (`run.json`), summaries, shards and
+//! replay, and what keeps a run folder's data whole: its lock, the digest of its rows,
+//! their verification and the digests of its inputs.
 
 pub mod csv;
 pub mod files;
@@ -10,6 +11,7 @@ pub mod lock;
 pub mod progress;
 pub mod record;
 pub mod replay;
+pub mod request;
 pub mod runner;
 pub mod settings;
 pub mod shards;

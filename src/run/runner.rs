@@ -20,46 +20,15 @@ use crate::error::{HarnessError, Result};
 use crate::panics::{panic_message, with_quiet_panics};
 use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
-use crate::run::inputs::{absolute, input_files};
 use crate::run::lock::FolderLock;
 use crate::run::progress::RowsDigest;
 use crate::run::record::{Mode, TrialRecord};
-use crate::run::settings::{RunSettings, Shard};
+use crate::run::request::RunRequest;
+use crate::run::settings::RunSettings;
 use crate::run::summary::{Summary, Tally, VERSION};
 use crate::run::trial::TrialContext;
 use crate::run::verify::verify_rows;
-use crate::scene::LoadedScene;
 use rayon::prelude::*;
-
-/// A validated run request.
-pub struct RunConfig {
-    /// The scene.
-    pub scene: LoadedScene,
-    /// Trials in the whole run.
-    pub trials: u64,
-    /// Run seed.
-    pub seed: u64,
-    /// Mode.
-    pub mode: Mode,
-    /// Worker threads.
-    pub threads: usize,
-    /// Output folder.
-    pub out: PathBuf,
-    /// Shard.
-    pub shard: Option<Shard>,
-    /// Continue an interrupted run.
-    pub resume: bool,
-    /// Overwrite an existing run.
-    pub force: bool,
-    /// Show progress on stderr.
-    pub progress: bool,
-    /// Made by `check`: a fresh start marks the folder as check's own
-    /// ([`crate::run::files::CHECK_MARK`]), which a later `check` may overwrite; any other
-    /// fresh start removes the mark.
-    pub by_check: bool,
-    /// Shown before the progress bar and in progress lines (a sweep's `value 3/15`).
-    pub progress_label: Option<String>,
-}
 
 /// The set once SIGINT/SIGTERM arrives.
 pub fn interrupt_flag() -> Arc<AtomicBool> {
@@ -75,64 +44,44 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
     .clone()
 }
 
-/// The settings of `cfg`, with the text of the URDF its scene uses and the digests of the
-/// files it reads (the meshes as `ctx`'s robot names them).
-pub fn settings_of(cfg: &RunConfig, ctx: &TrialContext) -> Result<RunSettings> {
-    let urdf_path = cfg.scene.urdf_path();
-    let urdf_text = std::fs::read_to_string(&urdf_path)
-        .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
-    Ok(RunSettings {
-        harness_version: VERSION.to_string(),
-        scene_file: cfg.scene.path.display().to_string(),
-        scene: cfg.scene.scene.name.clone(),
-        scene_text: cfg.scene.text.clone(),
-        inputs: input_files(&cfg.scene.path, &cfg.scene.robot_files(), &ctx.robot.urdf)?,
-        urdf_text,
-        scene_abs: absolute(&cfg.scene.path).display().to_string(),
-        overrides: cfg.scene.overrides.clone(),
-        seed: cfg.seed,
-        trials: cfg.trials,
-        mode: cfg.mode,
-        shard: cfg.shard,
-    })
-}
-
-/// Runs the trials of `cfg` with `ctx`, writing `trials.csv`, `run.json` and `summary.json`.
+/// Runs the trials of `req`, writing `trials.csv`, `run.json` and `summary.json` into
+/// `req.out`.
 ///
-/// A fresh run refuses a folder that already holds one unless `cfg.force`; `cfg.resume`
+/// A fresh run refuses a folder that already holds one unless `req.force`; `req.resume`
 /// continues one made with the same settings. `summary.json` is written even when the run
 /// fails or is interrupted, and then describes the rows written; an interrupt is
 /// [`HarnessError::Interrupted`]. The folder is locked first: a folder another process
 /// holds is refused before anything in it is read or removed.
-pub fn run(cfg: &RunConfig, ctx: &TrialContext) -> Result<Summary> {
-    let lock = FolderLock::take(&cfg.out)?;
-    run_locked(cfg, ctx, &lock)
+pub fn run(req: &RunRequest) -> Result<Summary> {
+    let lock = FolderLock::take(&req.out)?;
+    run_locked(req, &lock)
 }
 
 /// [`run`] in a folder whose lock the caller holds (`check` keeps it while it judges).
-pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Result<Summary> {
-    let settings = settings_of(cfg, ctx)?;
-    let folder = RunFolder::new(&cfg.out);
-    let range = cfg.shard.map_or(0..cfg.trials, |s| s.range(cfg.trials));
+pub fn run_locked(req: &RunRequest, _lock: &FolderLock) -> Result<Summary> {
+    let settings = req.settings()?;
+    let folder = RunFolder::new(&req.out);
+    let range = req.range();
+    let ctx = &req.context;
     let mut tally = Tally::new(ctx.scene.sweep.candidate_count());
-    let (mut rows, start) = open_rows(cfg, &folder, &settings, range.clone(), &mut tally)?;
-    let mut summary = new_summary(cfg, ctx);
+    let (mut rows, start) = open_rows(req, &folder, &settings, range.clone(), &mut tally)?;
+    let mut summary = new_summary(req);
 
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(cfg.threads)
+        .num_threads(req.threads)
         .build()
-        .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", cfg.threads)))?;
+        .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", req.threads)))?;
     let stop = interrupt_flag();
     let total = range.end - range.start;
-    let progress = Progress::new(cfg.progress, total, start - range.start)
-        .labelled(cfg.progress_label.as_deref());
+    let progress = Progress::new(req.progress, total, start - range.start)
+        .labelled(req.progress_label.as_deref());
     let started = Instant::now();
     let chunks = Chunks {
         ctx,
         pool: &pool,
         stop: &stop,
         progress: &progress,
-        size: chunk_size(cfg.mode, cfg.threads),
+        size: chunk_size(ctx.mode(), req.threads),
         ran: AtomicU64::new(0),
     };
     let result = with_quiet_panics(|| chunks.run_all(start..range.end, &mut rows, &mut tally));
@@ -162,20 +111,20 @@ pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Re
 /// otherwise started afresh (refusing a folder holding a run without `--force`). Returns
 /// the file and the next trial to run; resumed rows are counted into `tally`.
 fn open_rows(
-    cfg: &RunConfig,
+    req: &RunRequest,
     folder: &RunFolder,
     settings: &RunSettings,
     range: Range<u64>,
     tally: &mut Tally,
 ) -> Result<(RowsFile, u64)> {
     let existing = folder.holds_run();
-    if existing && cfg.resume {
+    if existing && req.resume {
         return resume(folder, settings, range, tally);
     }
-    if existing && !cfg.force {
+    if existing && !req.force {
         return Err(refusal(folder));
     }
-    Ok((start_fresh(folder, settings, cfg.by_check)?, range.start))
+    Ok((start_fresh(folder, settings, req.by_check)?, range.start))
 }
 
 /// `--resume`: checks the folder's `run.json` against `settings` and verifies its rows
@@ -252,15 +201,16 @@ fn start_fresh(folder: &RunFolder, settings: &RunSettings, by_check: bool) -> Re
 }
 
 /// The summary of a run before any row is counted.
-fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
+fn new_summary(req: &RunRequest) -> Summary {
+    let scene = req.scene();
     Summary {
         harness_version: VERSION.to_string(),
-        scene: ctx.scene.name.clone(),
-        scene_file: cfg.scene.path.display().to_string(),
-        mode: cfg.mode.as_str().to_string(),
-        seed: cfg.seed,
-        trials_requested: cfg.trials,
-        shard: cfg.shard.map(|s| s.label()),
+        scene: scene.name.clone(),
+        scene_file: scene.path.display().to_string(),
+        mode: req.mode().as_str().to_string(),
+        seed: req.seed(),
+        trials_requested: req.trials,
+        shard: req.shard.map(|s| s.label()),
         trials: 0,
         successes: 0,
         success_rate: 0.0,
@@ -272,8 +222,8 @@ fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
         unstable_reasons: Default::default(),
         robust_tested: 0,
         robust_held: 0,
-        overrides: cfg.scene.overrides.clone(),
-        threads: cfg.threads,
+        overrides: scene.overrides.clone(),
+        threads: req.threads,
         wall_seconds: 0.0,
         trials_per_second: 0.0,
     }

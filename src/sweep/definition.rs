@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
 use crate::run::record::Mode;
+use crate::run::request::RunOptions;
 use crate::run::settings::Shard;
 use crate::run::summary::VERSION;
 use crate::sweep::values::{Vary, MAX_VALUES};
@@ -56,13 +57,13 @@ pub struct Point {
 }
 
 impl SweepDef {
-    /// A definition with this harness's version; checks the fields differ and the grid has
-    /// at most [`MAX_VALUES`] points.
+    /// A definition with this harness's version, the seed, trials, mode and shard of `run`;
+    /// checks the fields differ and the grid has at most [`MAX_VALUES`] points.
     pub fn new(
         scene_file: String,
         overrides: Vec<String>,
         vary: Vec<Vary>,
-        run: (u64, u64, Mode, Option<Shard>),
+        run: &RunOptions,
     ) -> Result<Self> {
         for (i, v) in vary.iter().enumerate() {
             if vary[..i].iter().any(|w| w.field == v.field) {
@@ -90,16 +91,15 @@ impl SweepDef {
                 format!("the grid has more than {MAX_VALUES} points; vary fewer values"),
             ));
         }
-        let (seed, trials, mode, shard) = run;
         Ok(SweepDef {
             harness_version: VERSION.to_string(),
             scene_file,
             overrides,
             vary,
-            seed,
-            trials,
-            mode,
-            shard,
+            seed: run.seed,
+            trials: run.trials,
+            mode: run.mode,
+            shard: run.shard,
             reference: 0,
         })
     }
@@ -257,8 +257,16 @@ mod tests {
         }
     }
 
+    fn run(trials: u64) -> RunOptions {
+        RunOptions {
+            trials,
+            mode: Mode::Kinematic,
+            ..RunOptions::default()
+        }
+    }
+
     fn def(v: Vec<Vary>) -> SweepDef {
-        SweepDef::new("s.toml".into(), vec![], v, (1, 10, Mode::Kinematic, None)).unwrap()
+        SweepDef::new("s.toml".into(), vec![], v, &run(10)).unwrap()
     }
 
     #[test]
@@ -289,14 +297,14 @@ mod tests {
             "s".into(),
             vec![],
             vec![vary("a.x", &["1"]), vary("a.x", &["2"])],
-            (1, 1, Mode::Kinematic, None),
+            &run(1),
         );
         assert!(twice.unwrap_err().to_string().contains("varied twice"));
         let set = SweepDef::new(
             "s".into(),
             vec!["a.x = 3".into()],
             vec![vary("a.x", &["1"])],
-            (1, 1, Mode::Kinematic, None),
+            &run(1),
         );
         assert!(set.unwrap_err().to_string().contains("also set by --set"));
     }

@@ -14,42 +14,58 @@ use crate::console::warn_line;
 use crate::error::{HarnessError, Result};
 use crate::run::files::{read_json, write_json_atomic, RunFolder};
 use crate::run::lock::FolderLock;
-use crate::run::runner::{run, settings_of, RunConfig};
+use crate::run::request::{RunOptions, RunRequest};
+use crate::run::runner::run;
 use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
-use crate::run::trial::TrialContext;
+use crate::scene;
 use crate::sweep::definition::{holds_sweep, Point, SweepDef, SWEEP_CSV, SWEEP_JSON, VALUES_DIR};
 use crate::sweep::table::{build_table, write_csv, SweepRow};
 
-/// How to run a sweep (the options that are not its definition).
+/// A sweep to run: its definition, the scene file every point loads, its folder and the
+/// run options every point shares.
 #[derive(Debug, Clone)]
-pub struct SweepOptions {
+pub struct SweepRun {
+    /// The definition (`sweep.json`).
+    pub def: SweepDef,
+    /// The scene file (the definition's `scene_file`).
+    pub scene: PathBuf,
     /// The sweep folder.
     pub dir: PathBuf,
-    /// Continue an interrupted sweep with the same definition.
-    pub resume: bool,
-    /// Start over in a folder that holds a sweep (its `values/` is removed).
-    pub force: bool,
-    /// Lines on stderr as values start and finish.
-    pub progress: bool,
+    /// The run options of every point: `resume` and `force` apply to the sweep folder and
+    /// every point's run, `progress` also shows a line as each point starts and finishes;
+    /// the sweep sets each point's folder and progress label.
+    pub run: RunOptions,
 }
 
-/// The run of one point, made by the caller (the command line) from the sweep's run options:
-/// its [`RunConfig`] (with `out`, `resume`, `force` set by the sweep) and trial context.
-pub type Prepare<'a> = dyn Fn(&Point) -> Result<(RunConfig, TrialContext)> + 'a;
+impl SweepRun {
+    /// The run of point `p`: the scene with the definition's overrides and the point's
+    /// values, in its folder under the sweep folder, labelled `value I/N`.
+    pub fn point_request(&self, p: &Point) -> Result<RunRequest> {
+        let def = &self.def;
+        let loaded = scene::load(&self.scene, &def.overrides_of(p))?;
+        let opts = RunOptions {
+            out: Some(def.folder_of(&self.dir, p)),
+            progress_label: Some(format!("value {}/{}", p.index + 1, def.points_len())),
+            ..self.run.clone()
+        };
+        RunRequest::new(loaded, opts)
+    }
+}
 
-/// Runs every point of `def` and writes `sweep.csv`; returns its rows.
+/// Runs every point of the sweep and writes `sweep.csv`; returns its rows.
 ///
 /// An interrupt is [`HarnessError::Interrupted`] with the trials written over all values.
-pub fn run_sweep(def: &SweepDef, opts: &SweepOptions, prepare: &Prepare) -> Result<Vec<SweepRow>> {
-    let _lock = FolderLock::take(&opts.dir)?;
-    open_sweep(def, opts)?;
+pub fn run_sweep(sweep: &SweepRun) -> Result<Vec<SweepRow>> {
+    let (def, opts) = (&sweep.def, &sweep.run);
+    let _lock = FolderLock::take(&sweep.dir)?;
+    open_sweep(def, &sweep.dir, opts)?;
     let points = def.points();
     let per_value = def.range().end - def.range().start;
     let total = per_value * points.len() as u64;
     for p in &points {
         let done_before = per_value * p.index as u64;
-        match run_point(def, opts, prepare, p) {
+        match run_point(sweep, p) {
             Ok(s) => {
                 if opts.progress {
                     warn_line(&finished_line(def, p, &s, done_before + per_value, total));
@@ -64,16 +80,15 @@ pub fn run_sweep(def: &SweepDef, opts: &SweepOptions, prepare: &Prepare) -> Resu
             Err(e) => return Err(e),
         }
     }
-    let rows = build_table(def, &opts.dir)?;
-    write_csv(def, &opts.dir, &rows)?;
+    let rows = build_table(def, &sweep.dir)?;
+    write_csv(def, &sweep.dir, &rows)?;
     Ok(rows)
 }
 
 /// Checks the sweep folder against `def` and records `def`: a resume needs the same
 /// definition; a fresh start refuses a folder holding a sweep or a run unless `force`
 /// (then the old `values/` is removed). Removes an old `sweep.csv` either way.
-fn open_sweep(def: &SweepDef, opts: &SweepOptions) -> Result<()> {
-    let dir = &opts.dir;
+fn open_sweep(def: &SweepDef, dir: &Path, opts: &RunOptions) -> Result<()> {
     let json = dir.join(SWEEP_JSON);
     if holds_sweep(dir) && opts.resume {
         let old: SweepDef = read_json(&json)?;
@@ -113,33 +128,30 @@ fn remove_old(dir: &Path) -> Result<()> {
 }
 
 /// Runs point `p` (or, resuming, keeps its finished run) and returns its summary.
-fn run_point(def: &SweepDef, opts: &SweepOptions, prepare: &Prepare, p: &Point) -> Result<Summary> {
-    let (mut cfg, ctx) = prepare(p)?;
-    cfg.out = def.folder_of(&opts.dir, p);
-    cfg.resume = opts.resume;
-    cfg.force = opts.force;
-    cfg.progress_label = Some(format!("value {}/{}", p.index + 1, def.points_len()));
-    if opts.resume {
-        if let Some(s) = finished_same(&cfg, &ctx)? {
+fn run_point(sweep: &SweepRun, p: &Point) -> Result<Summary> {
+    let def = &sweep.def;
+    let req = sweep.point_request(p)?;
+    if req.resume {
+        if let Some(s) = finished_same(&req)? {
             return Ok(s);
         }
     }
-    if opts.progress {
+    if req.progress {
         warn_line(&format!(
             "sweep: value {}/{} ({}) -> {}",
             p.index + 1,
             def.points_len(),
             def.label(p),
-            cfg.out.display()
+            req.out.display()
         ));
     }
-    run(&cfg, &ctx)
+    run(&req)
 }
 
-/// The summary of the finished run in `cfg.out` if it was made with `cfg`'s settings
+/// The summary of the finished run in `req.out` if it was made with `req`'s settings
 /// (its rows are verified when `sweep.csv` is counted).
-fn finished_same(cfg: &RunConfig, ctx: &TrialContext) -> Result<Option<Summary>> {
-    let folder = RunFolder::new(&cfg.out);
+fn finished_same(req: &RunRequest) -> Result<Option<Summary>> {
+    let folder = RunFolder::new(&req.out);
     if !folder.run_json.is_file() || !folder.summary_json.is_file() {
         return Ok(None);
     }
@@ -151,7 +163,7 @@ fn finished_same(cfg: &RunConfig, ctx: &TrialContext) -> Result<Option<Summary>>
         Ok(s) => s,
         Err(_) => return Ok(None),
     };
-    Ok((summary.complete && old == settings_of(cfg, ctx)?).then_some(summary))
+    Ok((summary.complete && old == req.settings()?).then_some(summary))
 }
 
 /// The stderr line of a finished value.
