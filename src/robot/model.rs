@@ -99,12 +99,18 @@ impl RobotConfig {
     }
 }
 
-/// The isometry of a URDF-style translation and roll-pitch-yaw.
+/// The isometry of a URDF-style translation and roll-pitch-yaw. URDF rpy is fixed-axis
+/// roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
 pub fn xyz_rpy(xyz: &[f64; 3], rpy: &[f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(xyz[0], xyz[1], xyz[2]),
         UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
     )
+}
+
+/// The isometry of a URDF `<origin>` ([`xyz_rpy`]).
+pub fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    xyz_rpy(&p.xyz.0, &p.rpy.0)
 }
 
 /// How a joint moves.
@@ -245,12 +251,6 @@ pub struct RobotModel {
     /// How collision meshes became shapes (`robot.mesh_collision`); the physics arm
     /// converts them the same way.
     pub mesh_collision: MeshCollision,
-}
-
-fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    // URDF rpy is fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
-    let rot = UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
-    Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), rot)
 }
 
 /// Where the robot's files are: the arm URDF, and a separate gripper URDF if there is one.
@@ -681,7 +681,7 @@ fn build_links(
             link.axis = joint_axis(j, link.kind, path)?;
             link.parent = Some(model_of[index.link(&j.parent.link).expect("checked links")]);
             link.joint_name = Some(j.name.clone());
-            link.origin = pose_of(&j.origin);
+            link.origin = urdf_pose(&j.origin);
         }
         links.push(link);
     }

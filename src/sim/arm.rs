@@ -4,13 +4,13 @@
 
 use std::path::Path;
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::Isometry3;
 use rapier3d::prelude::{ColliderBuilder, MassProperties, RigidBodyBuilder, SharedShape};
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 
 use crate::error::Result;
 use crate::robot::gripper::Mimic;
-use crate::robot::model::{JointKind, RobotModel};
+use crate::robot::model::{urdf_pose, JointKind, RobotModel};
 use crate::robot::urdf::urdf_err;
 
 /// Everything derived once from a [`RobotModel`]: the loaded Rapier robot (shapes shared),
@@ -100,13 +100,6 @@ const _: () = {
     assert_send_sync::<PreparedArm>();
 };
 
-fn urdf_origin(o: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
-        UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
-    )
-}
-
 fn iso_to_urdf(iso: &Isometry3<f64>) -> urdf_rs::Pose {
     let (r, p, y) = iso.rotation.euler_angles();
     let t = iso.translation.vector;
@@ -140,7 +133,7 @@ fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> MergedUrdf {
     }) {
         let joint = robot.joints.remove(ji);
         joint_src.remove(ji);
-        let t = urdf_origin(&joint.origin);
+        let t = urdf_pose(&joint.origin);
         let Some(ci) = robot.links.iter().position(|l| l.name == joint.child.link) else {
             continue;
         };
@@ -150,11 +143,11 @@ fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> MergedUrdf {
             continue;
         };
         for mut c in child.collision {
-            c.origin = iso_to_urdf(&(t * urdf_origin(&c.origin)));
+            c.origin = iso_to_urdf(&(t * urdf_pose(&c.origin)));
             parent.collision.push(c);
         }
         for mut v in child.visual {
-            v.origin = iso_to_urdf(&(t * urdf_origin(&v.origin)));
+            v.origin = iso_to_urdf(&(t * urdf_pose(&v.origin)));
             parent.visual.push(v);
         }
         parent.inertial = merged_inertial(&parent.inertial, &child.inertial, &t);
@@ -164,7 +157,7 @@ fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> MergedUrdf {
             .filter(|j| j.parent.link == joint.child.link)
         {
             j.parent.link = joint.parent.link.clone();
-            j.origin = iso_to_urdf(&(t * urdf_origin(&j.origin)));
+            j.origin = iso_to_urdf(&(t * urdf_pose(&j.origin)));
         }
     }
     let mut link_of = vec![None; urdf.links.len()];
@@ -193,7 +186,7 @@ fn merged_inertial(
     use nalgebra::Matrix3;
     // Inertials in the parent frame: COM c_i, tensor R_i I_i R_iᵀ about c_i.
     let part = |inr: &urdf_rs::Inertial, pose: &Isometry3<f64>| {
-        let o = pose * urdf_origin(&inr.origin);
+        let o = pose * urdf_pose(&inr.origin);
         let i = &inr.inertia;
         let m = Matrix3::new(
             i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
