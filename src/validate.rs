@@ -28,6 +28,15 @@ pub fn non_negative(field: &str, v: f64) -> std::result::Result<(), String> {
     }
 }
 
+/// `v` is in `lo..=hi`.
+pub fn in_range(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), String> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("{field}: must be {lo}..={hi}, got {v}"))
+    }
+}
+
 /// `v` is at most `max`, the documented upper bound of a count a user can set (a bound keeps
 /// one trial from allocating or running without limit).
 pub fn at_most(field: &str, v: u64, max: u64) -> Result<(), String> {

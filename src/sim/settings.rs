@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::validate::{in_range, non_negative, positive};
+
 /// Rapier's friction model.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -186,55 +188,32 @@ impl Default for PhysicsSettings {
 }
 
 impl PhysicsSettings {
-    /// Checks every field; the error names the first bad field and what was expected.
+    /// Checks every field; the error names the first bad field (`physics.*`) and what was
+    /// expected, in the words of [`crate::validate`].
     pub fn validate(&self) -> Result<(), String> {
-        fn pos(name: &str, v: f64) -> Result<(), String> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!(
-                    "physics.{name} = {v}: expected a finite number > 0"
-                ))
-            }
-        }
-        fn nonneg(name: &str, v: f64) -> Result<(), String> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(format!(
-                    "physics.{name} = {v}: expected a finite number >= 0"
-                ))
-            }
-        }
+        let pos = |name: &str, v: f64| positive(&format!("physics.{name}"), v);
+        let nonneg = |name: &str, v: f64| non_negative(&format!("physics.{name}"), v);
+        let range = |name: &str, v: usize, lo: usize, hi: usize| {
+            in_range(&format!("physics.{name}"), v as u64, lo as u64, hi as u64)
+        };
         pos("dt", self.dt)?;
         if self.dt > 0.05 {
-            return Err(format!("physics.dt = {}: expected at most 0.05 s", self.dt));
+            return Err(format!(
+                "physics.dt: must be at most 0.05 s, got {}",
+                self.dt
+            ));
         }
         nonneg("gravity", self.gravity)?;
-        if !(1..=100).contains(&self.solver_iterations) {
-            return Err(format!(
-                "physics.solver_iterations = {}: expected 1..=100",
-                self.solver_iterations
-            ));
-        }
-        if !(1..=100).contains(&self.internal_pgs_iterations) {
-            return Err(format!(
-                "physics.internal_pgs_iterations = {}: expected 1..=100",
-                self.internal_pgs_iterations
-            ));
-        }
-        if self.ccd_substeps > 100 {
-            return Err(format!(
-                "physics.ccd_substeps = {}: expected 0..=100",
-                self.ccd_substeps
-            ));
-        }
-        if !(1..=100).contains(&self.free_space_steps) {
-            return Err(format!(
-                "physics.free_space_steps = {}: expected 1..=100 (1: every step is dt)",
-                self.free_space_steps
-            ));
-        }
+        range("solver_iterations", self.solver_iterations, 1, 100)?;
+        range(
+            "internal_pgs_iterations",
+            self.internal_pgs_iterations,
+            1,
+            100,
+        )?;
+        range("ccd_substeps", self.ccd_substeps, 0, 100)?;
+        range("free_space_steps", self.free_space_steps, 1, 100)
+            .map_err(|m| format!("{m} (1: every step is dt)"))?;
         pos("free_space_clearance", self.free_space_clearance)?;
         nonneg("finger_friction", self.finger_friction)?;
         nonneg("arm_friction", self.arm_friction)?;
@@ -242,7 +221,7 @@ impl PhysicsSettings {
         nonneg("contact_damping_ratio", self.contact_damping_ratio)?;
         if matches!(self.cylinder_prism_sides, 1 | 2) || self.cylinder_prism_sides > 256 {
             return Err(format!(
-                "physics.cylinder_prism_sides = {}: expected 0 (exact) or 3..=256",
+                "physics.cylinder_prism_sides: must be 0 (exact) or 3..=256, got {}",
                 self.cylinder_prism_sides
             ));
         }
