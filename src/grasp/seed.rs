@@ -68,13 +68,14 @@ pub struct GraspCandidate {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepParams {
-    /// Pre-grasp standoff r0, metres (default 0.25).
+    /// Pre-grasp standoff r0 of eq. 9, metres: the primary and angle candidates' distance
+    /// from the axis.
     pub standoff: f64,
-    /// Angle step Δθ of eq. 9, degrees (default 30).
+    /// Angle step Δθ of eq. 9, degrees.
     pub angle_step_deg: f64,
-    /// Number of angle alternatives k = 1..n of eq. 9 (default 11).
+    /// Number of angle alternatives k = 1..n of eq. 9, at most `MAX_ANGLE_COUNT`.
     pub angle_count: usize,
-    /// Radii r_i of eq. 10, metres, in order (default [0.30, 0.20, 0.35, 0.15, 0.40]).
+    /// Radii r_i of eq. 10, metres, tried in this order at θ_min (at most `MAX_RADII`).
     pub radii: Vec<f64>,
 }
 

@@ -60,63 +60,75 @@ impl FollowerDrive {
 ///
 /// The table geometry and the cylinder/table friction are not part of it: the world is
 /// built from the scene's `[table]` and `cylinder.friction` (see [`crate::sim::world::WorldSpec`]).
+/// The defaults ([`Default`]) are the default scene's; `docs/settings.md` lists them with
+/// every shipped scene's other values (generated and checked by `tests/settings_table.rs`).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsSettings {
-    /// Time step (s). 1/240: the motors and contacts below were tuned at this rate.
+    /// Time step (s). 1/240 (SPEC §1): the motors and contacts were tuned at this rate.
     pub dt: f64,
-    /// Gravity magnitude (m/s², along −z). Acts on the cylinder only: arm links are compensated.
+    /// Gravity magnitude (m/s², along −z). Acts on the cylinder only: the arm links are
+    /// gravity-compensated, as the real Panda controller compensates gravity.
     pub gravity: f64,
-    /// Rapier solver iterations (substeps) per step. 1: with 4 PGS iterations it gave the
-    /// same outcomes as Rapier's default 4 × 1 on 400 default trials at half the cost.
+    /// Rapier solver iterations (substeps) per step, 1..=100. One, with 4 PGS iterations,
+    /// agreed with 2 × 1 on all of 200 default trials at 1.3× less cost (1 × 1 dropped 5
+    /// of 155 grasps).
     pub solver_iterations: usize,
-    /// Rapier internal PGS iterations per solver iteration. 4 (Rapier's default is 1;
-    /// 1 × 1 dropped 111 of 319 grasps).
+    /// Rapier internal PGS iterations per substep, 1..=100 (Rapier's default is 1); cheap
+    /// next to a substep.
     pub internal_pgs_iterations: usize,
-    /// Rapier CCD substeps; 0 switches CCD off. 0: nothing in a grasp is fast enough to tunnel,
-    /// and Rapier's automatic CCD of "fast" arm links cost a quarter of each step.
+    /// Rapier CCD substeps, 0..=100; 0 switches CCD off: nothing in a grasp moves fast
+    /// enough to tunnel, and Rapier's CCD of the arm links cost a quarter of each step.
     pub ccd_substeps: usize,
-    /// Rapier contact recycling. false: with it on, contacts go stale and grasps miss.
+    /// Rapier contact recycling. Off: with it on, contacts went stale, fingers stopped 5 mm
+    /// short or sank 4 mm in, and grasps missed.
     pub contact_recycling: bool,
-    /// Friction model. coulomb: one cone per contact point (multibody contacts use it anyway).
+    /// Friction model. Coulomb cones, one per contact point: Rapier's default since 0.29 is
+    /// `simplified`, and grasping wants the cones (multibody contacts use them anyway).
     pub friction_model: FrictionModelSetting,
-    /// How friction coefficients of a collider pair combine. average (Rapier's default).
+    /// How the friction coefficients of a collider pair combine (Rapier's default is
+    /// `average`).
     pub friction_combine: FrictionCombine,
-    /// Friction coefficient of the finger colliders (1). 0.9 (SPEC §1).
+    /// Friction coefficient of the finger colliders (SPEC §1; the cylinder's and the
+    /// table's are in their sections).
     pub finger_friction: f64,
-    /// Friction coefficient of the other arm colliders (1). 0.9, like the fingers.
+    /// Friction coefficient of the other arm colliders, like the fingers'.
     pub arm_friction: f64,
-    /// Contact spring natural frequency (Hz), all contacts. 100: stiffer than Rapier's 30, so
-    /// fingers sink 0.3 mm at 20 N (0.8 mm at 60 Hz, about 2 mm at 30 Hz).
+    /// Contact spring natural frequency (Hz), all contacts. Stiffer than Rapier's 30: at
+    /// 20 N a finger sinks 0.3 mm into the cylinder (0.8 mm at 60 Hz, about 2 mm at 30 Hz).
     pub contact_natural_frequency: f64,
-    /// Contact spring damping ratio (1). 1: critically damped (Rapier's 10 is for piles).
+    /// Contact spring damping ratio: 1 is critically damped (Rapier's 10 is for piles).
     pub contact_damping_ratio: f64,
     /// Cylinder collider: 0 = Rapier's exact cylinder; n ≥ 3 = convex n-sided prism with
-    /// circumradius = radius, a face towards −z. Default 0: an upright 32-gon prism creeps
-    /// 1–11 mm on the table untouched, the exact cylinder stays within 0.04 mm. Lying scenes
-    /// use 32: Rapier 0.36 makes an exact lying cylinder roll off by itself (2.6 cm in 1 s),
-    /// a prism rests on a face (< 0.05 mm in 1 s); its inscribed radius is 0.5 % smaller.
+    /// circumradius = radius, a face towards −z. Upright cylinders use the exact one: an
+    /// upright 32-gon prism creeps 1–11 mm on the table untouched, the exact cylinder stays
+    /// within 0.04 mm. Lying scenes use 32: Rapier 0.36 makes an exact lying cylinder roll off
+    /// by itself (2.6 cm in 1 s), a prism rests on a face (< 0.05 mm in 1 s); its inscribed
+    /// radius is 0.5 % smaller.
     pub cylinder_prism_sides: usize,
     /// Cylinder angular damping (1/s). Rapier has no rolling friction: this keeps a lying
     /// cylinder from rolling away on solver noise.
     pub cylinder_angular_damping: f64,
-    /// Cylinder linear damping (1/s). 0: the cylinder should fall and slide freely.
+    /// Cylinder linear damping (1/s): none, so the cylinder falls and slides freely.
     pub cylinder_linear_damping: f64,
-    /// Arm joint motor stiffness (1/s², acceleration-based). 1e5: sub-mm tracking.
+    /// Arm joint motor stiffness (1/s², acceleration-based): sub-mm tracking (0.35.2 made
+    /// motors more compliant, kp = 1e3 left millimetre errors).
     pub arm_kp: f64,
-    /// Arm joint motor damping (1/s, acceleration-based). 2√kp ≈ 632: critically damped.
+    /// Arm joint motor damping (1/s, acceleration-based): about 2√kp, critically damped.
     pub arm_kd: f64,
-    /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque (1). 1.
+    /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque.
     pub arm_effort_scale: f64,
-    /// Finger motor stiffness (1/s², acceleration-based). 1e4.
+    /// Finger motor stiffness (1/s², acceleration-based).
     pub finger_kp: f64,
-    /// Finger motor damping (1/s, acceleration-based). 200 (2√kp).
+    /// Finger motor damping (1/s, acceleration-based): 2√kp.
     pub finger_kd: f64,
-    /// Max force of each finger motor = grip force per finger when squeezing (N). 20: the
-    /// Panda URDF effort limit.
+    /// Force limit of each finger motor (N; for a revolute drive the torque, N·m): the Panda
+    /// URDF effort limit. It is a limit, not the grip: the acceleration-based PD motor asks for
+    /// only about 4.9 N once the pads touch a 60 mm cylinder (docs/coulomb.md).
     pub finger_max_force: f64,
-    /// Finger closing speed of the target (m/s). 0.1: the Panda gripper's speed class; fast
-    /// enough to close 4 cm in 0.4 s, slow enough not to bat the cylinder.
+    /// Finger closing speed of the target (m/s; rad/s for a revolute drive): the Panda
+    /// gripper's speed class, fast enough to close 4 cm in 0.4 s, slow enough not to bat the
+    /// cylinder.
     pub finger_speed: f64,
     /// How the gripper's `<mimic>` followers follow the drive (optional; default
     /// `coupling_and_motors`). The finger_* motor settings are the drive's, in its units
@@ -136,11 +148,13 @@ pub struct PhysicsSettings {
     /// covers in 0.05 s at its speed there (optional; default 0.05).
     #[serde(default = "default_free_space_clearance")]
     pub free_space_clearance: f64,
-    /// Runaway bound on any checked body's linear speed (m/s). 20: nothing in a grasp moves faster.
+    /// Runaway bound on any checked body's linear speed (m/s): faster is `unstable`;
+    /// nothing in a grasp moves that fast.
     pub max_body_speed: f64,
-    /// Runaway bound on any checked body's angular speed (rad/s). 200.
+    /// Runaway bound on any checked body's angular speed (rad/s): faster is `unstable`.
     pub max_body_angular_speed: f64,
-    /// Runaway bound on the distance of any checked body from the origin (m). 5.
+    /// Runaway bound on the distance of any checked body from the origin (m): farther has
+    /// left the world, `unstable`.
     pub world_radius: f64,
 }
 

@@ -17,21 +17,25 @@ use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
 use crate::stop::{Stop, Stopped};
 use crate::validate::{non_negative, positive};
 
-/// Decision thresholds, SPEC §3 (the scene's `[outcome]` section).
+/// Decision thresholds, SPEC §3 (the scene's `[outcome]` section). The defaults
+/// ([`Default`]) are SPEC §3's and the default scene's (`docs/settings.md`).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Thresholds {
-    /// Max TCP position error at the pre-grasp (m). 0.01.
+    /// `unreached` if the TCP is farther than this from the pre-grasp pose when the approach
+    /// should start (m; SPEC §3: 1 cm).
     pub reach_pos: f64,
-    /// Max TCP rotation error at the pre-grasp (deg). 5.
+    /// ... or turned more than this (deg; SPEC §3: 5°).
     pub reach_rot_deg: f64,
-    /// Max cylinder centroid shift before closing (m). 0.02.
+    /// `knocked` if the cylinder centroid moved more than this before the fingers closed (m;
+    /// SPEC §3: 2 cm).
     pub knock_shift: f64,
-    /// Max cylinder axis tilt before closing (deg). 10.
+    /// ... or its axis tilted more than this (deg; SPEC §3: 10°).
     pub knock_tilt_deg: f64,
-    /// Contact prediction distance for finger contacts (m). 0.001.
+    /// A finger within this distance of the cylinder touches it (m; SPEC §3: 1 mm).
     pub contact_distance: f64,
-    /// Min cylinder centroid rise after hold (m). 0.08.
+    /// `success` needs the centroid raised at least this much after the hold (m; SPEC §3:
+    /// 0.08 m).
     pub lift_min: f64,
 }
 
