@@ -13,7 +13,7 @@ use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAU
 use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
 use crate::robot::inspect::{inspect, RobotReport};
-use crate::robot::model::{is_home_outside_limits, RobotModel};
+use crate::robot::model::RobotModel;
 use crate::run::files::RunFolder;
 use crate::run::finished::finished_run;
 use crate::run::lock::FolderLock;
@@ -256,10 +256,7 @@ fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf,
     let lock = FolderLock::take(&out)?;
     let folder = RunFolder::new(&out);
     if folder.holds_run() && !folder.check_mark.exists() && !a.force {
-        return Err(HarnessError::Run(format!(
-            "{}: already holds a run not made by check; check overwrites only its own runs: use --force or another --out",
-            out.display()
-        )));
+        return Err(HarnessError::NotCheckRun { dir: out.clone() });
     }
     run_locked(&req, &lock)?;
     Ok((out, lock))
@@ -363,7 +360,7 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
     let s = &loaded.scene;
     let mut model = match RobotModel::load(&loaded.robot_files(), &s.robot, &s.gripper) {
         Ok(m) => m,
-        Err(e) if is_home_outside_limits(&e) => {
+        Err(e @ HarnessError::HomeOutsideLimits { .. }) => {
             return Ok(RobotReport {
                 text: String::new(),
                 problems: vec![e.to_string()],
@@ -625,36 +622,24 @@ fn check_points(a: &SweepArgs, sweep: &SweepRun) -> Result<()> {
         for x in &v.values {
             let mut set = a.run.set.clone();
             set.push(v.set(x));
-            scene::load(&sweep.scene, &set).map_err(|e| {
-                HarnessError::arg(
-                    "--vary",
-                    format!("`{arg}`: value `{x}` of field `{}`: {}", v.field, inner(&e)),
-                )
+            scene::load(&sweep.scene, &set).map_err(|e| HarnessError::VaryValue {
+                arg: arg.clone(),
+                value: x.clone(),
+                field: v.field.clone(),
+                cause: Box::new(e),
             })?;
         }
     }
     for p in def.points() {
-        sweep.point_request(&p).map_err(|e| {
-            HarnessError::arg(
-                "--vary",
-                format!(
-                    "{}: the point {}: {}",
-                    a.vary.join(" "),
-                    def.label(&p),
-                    inner(&e)
-                ),
-            )
-        })?;
+        sweep
+            .point_request(&p)
+            .map_err(|e| HarnessError::VaryPoint {
+                args: a.vary.join(" "),
+                point: def.label(&p),
+                cause: Box::new(e),
+            })?;
     }
     Ok(())
-}
-
-/// The message of a scene or `--set` error without its file or argument prefix.
-fn inner(e: &HarnessError) -> String {
-    match e {
-        HarnessError::Scene { message, .. } | HarnessError::Arg { message, .. } => message.clone(),
-        other => other.to_string(),
-    }
 }
 
 /// The index of the point `--reference` names (default 0): one value per field,

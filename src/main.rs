@@ -74,10 +74,7 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
             if rep.reproduced {
                 Ok(ExitCode::SUCCESS)
             } else {
-                Err(HarnessError::Run(format!(
-                    "replay of trial {} differs from the recorded row",
-                    r.trial
-                )))
+                Err(HarnessError::ReplayDiffers { trial: r.trial })
             }
         }
         Some(Command::Robot(r)) => {

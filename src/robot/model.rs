@@ -14,7 +14,7 @@ use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
-use crate::error::Result;
+use crate::error::{HarnessError, Result};
 use crate::geometry::MeshCollision;
 use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
 use crate::robot::urdf::{read_urdf_with, urdf_err, UrdfIndex};
@@ -795,23 +795,17 @@ fn joint_limits(j: &urdf_rs::Joint, path: &Path) -> Result<JointLimits> {
 fn check_home(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Result<()> {
     for (i, (q, l)) in cfg.home.iter().zip(arm_limits).enumerate() {
         if *q < l.lower || *q > l.upper {
-            return Err(urdf_err(
-                path,
-                format!(
-                    "robot.home[{i}] = {q} is outside joint `{}` limits [{}, {}]",
-                    cfg.arm_joints[i], l.lower, l.upper
-                ),
-            ));
+            return Err(HarnessError::HomeOutsideLimits {
+                file: path.to_path_buf(),
+                index: i,
+                value: *q,
+                joint: cfg.arm_joints[i].clone(),
+                lower: l.lower,
+                upper: l.upper,
+            });
         }
     }
     Ok(())
-}
-
-/// Whether `e` is the loader's "home outside the joint limits" error (from the check in
-/// [`RobotModel::from_urdf`]), which `grasp-harness robot` reports as a problem.
-pub fn is_home_outside_limits(e: &crate::error::HarnessError) -> bool {
-    matches!(e, crate::error::HarnessError::Urdf { message, .. }
-        if message.starts_with("robot.home[") && message.contains(" is outside joint `"))
 }
 
 /// Every arm joint has a finite effort limit > 0 (the physics motor's max force).

@@ -69,10 +69,10 @@ pub fn whole_len(bytes: &[u8]) -> usize {
 pub fn check_header(path: &Path, bytes: &[u8]) -> Result<()> {
     let header = csv_header();
     if bytes.len() < header.len() || bytes[..header.len()] != header[..] {
-        return Err(HarnessError::Run(format!(
-            "{}: not a trials.csv of this harness version (header differs)",
-            path.display()
-        )));
+        return Err(HarnessError::corrupt(
+            path,
+            "not a trials.csv of this harness version (header differs)",
+        ));
     }
     Ok(())
 }
@@ -90,13 +90,9 @@ pub fn parse_rows(
         .from_reader(bytes);
     let mut out = Vec::new();
     for (i, r) in rdr.deserialize::<TrialRecord>().enumerate() {
-        out.push(r.map_err(|e| {
-            HarnessError::Run(format!(
-                "{}: row {}: {e}",
-                path.display(),
-                first_row + i + 1
-            ))
-        })?);
+        out.push(
+            r.map_err(|e| HarnessError::corrupt(path, format!("row {}: {e}", first_row + i + 1)))?,
+        );
     }
     Ok(out)
 }

@@ -68,12 +68,8 @@ impl RunFolder {
 /// Reads a JSON file written by this harness (run.json, summary.json).
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let text = std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading", e))?;
-    serde_json::from_str(&text).map_err(|e| {
-        HarnessError::Run(format!(
-            "{}: not a valid file of this harness: {e}",
-            path.display()
-        ))
-    })
+    serde_json::from_str(&text)
+        .map_err(|e| HarnessError::corrupt(path, format!("not a valid file of this harness: {e}")))
 }
 
 /// The temporary file `<name>.<pid>.tmp` next to `path`: no two processes share one.
@@ -98,7 +94,7 @@ pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
 pub fn write_json_temp<T: Serialize>(path: &Path, value: &T) -> Result<PathBuf> {
     let tmp = temp_path(path);
     let text = serde_json::to_string_pretty(value)
-        .map_err(|e| HarnessError::Run(format!("{}: {e}", path.display())))?;
+        .map_err(|e| HarnessError::internal(path.display().to_string(), e))?;
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(text.as_bytes())?;

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::error::{HarnessError, Result};
+use crate::error::{FolderProblem, HarnessError, Result};
 use crate::run::files::{read_json, RunFolder};
 use crate::run::inputs::check_inputs;
 use crate::run::settings::RunSettings;
@@ -19,11 +19,10 @@ pub fn finished_run(dir: &Path) -> Result<(RunSettings, Summary)> {
     let folder = RunFolder::new(dir);
     let settings: RunSettings = read_json(&folder.run_json)?;
     if let Some(s) = settings.shard {
-        return Err(HarnessError::Run(format!(
-            "{}: holds shard {} of a run; only whole runs are judged: merge the shards first",
-            dir.display(),
-            s.label()
-        )));
+        return Err(HarnessError::Folder {
+            dir: dir.to_path_buf(),
+            problem: FolderProblem::Shard { shard: s.label() },
+        });
     }
     check_inputs(&settings.inputs)?;
     let v = verify_complete(&folder, settings.seed, 0..settings.trials)?;

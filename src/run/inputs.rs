@@ -57,17 +57,13 @@ pub fn input_files(
 /// first file that changed or cannot be read.
 pub fn check_inputs(files: &[InputFile]) -> Result<()> {
     for f in files {
-        let now = digest(Path::new(&f.path)).map_err(|_| {
-            HarnessError::Run(format!(
-                "{}: read by the recorded run but missing or unreadable now",
-                f.path
-            ))
-        })?;
+        let changed = |gone| HarnessError::InputChanged {
+            file: f.path.clone(),
+            gone,
+        };
+        let now = digest(Path::new(&f.path)).map_err(|_| changed(true))?;
         if now.sha256 != f.sha256 {
-            return Err(HarnessError::Run(format!(
-                "{}: changed since the run was made (SHA-256 differs); the recorded run cannot be continued or reproduced",
-                f.path
-            )));
+            return Err(changed(false));
         }
     }
     Ok(())

@@ -5,7 +5,7 @@
 use std::fs::{File, OpenOptions, TryLockError};
 use std::path::Path;
 
-use crate::error::{HarnessError, Result};
+use crate::error::{FolderProblem, HarnessError, Result};
 use crate::run::files::LOCK_FILE;
 
 /// The held lock of one run folder; released when dropped (or when the process dies).
@@ -26,10 +26,10 @@ impl FolderLock {
     /// locked by another process, is an error naming it.
     pub fn take_existing(dir: &Path) -> Result<FolderLock> {
         if !dir.is_dir() {
-            return Err(HarnessError::Run(format!(
-                "{}: no such run folder",
-                dir.display()
-            )));
+            return Err(HarnessError::Folder {
+                dir: dir.to_path_buf(),
+                problem: FolderProblem::Missing,
+            });
         }
         let path = dir.join(LOCK_FILE);
         let file = OpenOptions::new()
@@ -40,11 +40,10 @@ impl FolderLock {
             .map_err(|e| HarnessError::io(&path, "opening lock file", e))?;
         match file.try_lock() {
             Ok(()) => Ok(FolderLock { _file: file }),
-            Err(TryLockError::WouldBlock) => Err(HarnessError::Run(format!(
-                "{}: in use by another grasp-harness process (it holds {}); wait for it to finish or use another folder",
-                dir.display(),
-                path.display()
-            ))),
+            Err(TryLockError::WouldBlock) => Err(HarnessError::Folder {
+                dir: dir.to_path_buf(),
+                problem: FolderProblem::InUse { lock: path },
+            }),
             Err(TryLockError::Error(e)) => Err(HarnessError::io(&path, "locking", e)),
         }
     }

@@ -41,10 +41,10 @@ pub fn context_of(settings: &RunSettings) -> Result<TrialContext> {
     let now = std::fs::read_to_string(&urdf_path)
         .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
     if now != settings.urdf_text {
-        return Err(HarnessError::Run(format!(
-            "{}: the URDF changed since the run was made; the recorded run cannot be replayed exactly",
-            urdf_path.display()
-        )));
+        return Err(HarnessError::corrupt(
+            &urdf_path,
+            "the URDF changed since the run was made; the recorded run cannot be replayed exactly",
+        ));
     }
     TrialContext::new(&loaded, settings.mode, settings.seed)
 }
@@ -88,10 +88,7 @@ fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
     let text = std::fs::read_to_string(&run_json)
         .map_err(|e| HarnessError::io(&run_json, "reading", e))?;
     let settings: RunSettings = serde_json::from_str(&text).map_err(|e| {
-        HarnessError::Run(format!(
-            "{}: not a run.json of this harness: {e}",
-            run_json.display()
-        ))
+        HarnessError::corrupt(&run_json, format!("not a run.json of this harness: {e}"))
     })?;
     let csv_path = dir.join(TRIALS_CSV);
     let (rows, _) = read_rows(&csv_path)?;

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::error::{HarnessError, Result};
+use crate::error::{HarnessError, HeldRun, Result};
 use crate::panics::{panic_message, with_quiet_panics};
 use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
@@ -70,7 +70,7 @@ pub fn run_locked(req: &RunRequest, _lock: &FolderLock) -> Result<Summary> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(req.threads)
         .build()
-        .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", req.threads)))?;
+        .map_err(|e| HarnessError::internal(format!("cannot start {} threads", req.threads), e))?;
     let stop = interrupt_flag();
     let total = range.end - range.start;
     let progress = Progress::new(req.progress, total, start - range.start)
@@ -140,18 +140,14 @@ fn resume(
     let old: RunSettings = std::fs::read_to_string(&folder.run_json)
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
-        .ok_or_else(|| {
-            HarnessError::Run(format!(
-                "{}: no readable run.json to resume from",
-                folder.dir.display()
-            ))
+        .ok_or_else(|| HarnessError::NothingToResume {
+            dir: folder.dir.clone(),
         })?;
     if old != *settings {
-        return Err(HarnessError::Run(format!(
-            "{}: holds a run with different settings ({}); --resume needs the same scene, overrides, seed, trials, mode, shard and input files, or use --force to start over",
-            folder.dir.display(),
-            old.differences(settings).join(", ")
-        )));
+        return Err(HarnessError::ResumeDiffers {
+            dir: folder.dir.clone(),
+            differences: old.differences(settings),
+        });
     }
     let v = verify_rows(folder, settings.seed, range.clone())?;
     for r in &v.records {
@@ -164,18 +160,18 @@ fn resume(
 /// The refusal to start a run in a folder that already holds one (without `--force`),
 /// naming what it holds as far as its `summary.json` tells.
 fn refusal(folder: &RunFolder) -> HarnessError {
-    let what = match std::fs::read_to_string(&folder.summary_json)
+    let held = match std::fs::read_to_string(&folder.summary_json)
         .ok()
         .and_then(|t| serde_json::from_str::<Summary>(&t).ok())
     {
-        Some(s) if s.complete => "a finished run".to_string(),
-        Some(s) => format!("an unfinished run ({} trials written)", s.trials),
-        None => "files of another run".to_string(),
+        Some(s) if s.complete => HeldRun::Finished,
+        Some(s) => HeldRun::Unfinished { trials: s.trials },
+        None => HeldRun::Other,
     };
-    HarnessError::Run(format!(
-        "{}: already holds {what}; use --resume to continue it (same settings) or --force to start over",
-        folder.dir.display()
-    ))
+    HarnessError::HoldsRun {
+        dir: folder.dir.clone(),
+        held,
+    }
 }
 
 /// A fresh start: removes an old `trials.csv`, `summary.json` and `progress.json`, then
@@ -296,9 +292,8 @@ impl RowsFile {
             return Err(HarnessError::io(&self.path, "writing rows", e));
         }
         self.digest.add(&bytes, records.len() as u64);
-        write_json_atomic(&self.progress, &self.digest.kept()).map_err(|e| {
-            HarnessError::Run(format!("{}: recording its rows: {e}", self.path.display()))
-        })
+        write_json_atomic(&self.progress, &self.digest.kept())
+            .map_err(|e| HarnessError::corrupt(&self.path, format!("recording its rows: {e}")))
     }
 
     /// Syncs the file to disk, best effort (the rows are already written).

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::error::{HarnessError, Result};
+use crate::error::{FolderProblem, HarnessError, Result, ShardsProblem};
 use crate::run::csv::csv_header;
 use crate::run::files::{read_json, temp_path, write_json_temp, RunFolder, RUN_JSON, SUMMARY_JSON};
 use crate::run::inputs::absolute;
@@ -52,10 +52,10 @@ pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {
     let base = check_one_run(&shards)?;
     let folder = RunFolder::new(out);
     if folder.holds_run() && !force {
-        return Err(HarnessError::Run(format!(
-            "{}: already holds a run; use --force to overwrite",
-            out.display()
-        )));
+        return Err(HarnessError::Folder {
+            dir: out.to_path_buf(),
+            problem: FolderProblem::MergeTarget { what: "run" },
+        });
     }
     let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
     let result = write_temps(&shards, &base, &folder, &mut temps).and_then(|summary| {
@@ -139,10 +139,10 @@ fn read_shards(dirs: &[PathBuf]) -> Result<Vec<ShardDir>> {
 fn check_one_run(shards: &[ShardDir]) -> Result<RunSettings> {
     let first = &shards[0];
     let count = first.settings.shard.map(|s| s.count).ok_or_else(|| {
-        HarnessError::Run(format!(
-            "{}: is not a shard (run without --shard)",
-            first.dir.display()
-        ))
+        HarnessError::Shards(ShardsProblem::NotAShard {
+            dir: first.dir.clone(),
+            whole: true,
+        })
     })?;
     let mut base = first.settings.clone();
     base.shard = None;
@@ -150,12 +150,11 @@ fn check_one_run(shards: &[ShardDir]) -> Result<RunSettings> {
     for s in shards {
         let sh = check_shard(s, &base, count, &first.dir)?;
         if let Some(prev) = seen.insert(sh.index, &s.dir) {
-            return Err(HarnessError::Run(format!(
-                "shard {} given twice: {} and {}",
-                sh.label(),
-                prev.display(),
-                s.dir.display()
-            )));
+            return Err(HarnessError::Shards(ShardsProblem::Twice {
+                shard: sh.label(),
+                first: prev.to_path_buf(),
+                second: s.dir.clone(),
+            }));
         }
     }
     let missing: Vec<String> = (0..count)
@@ -165,15 +164,10 @@ fn check_one_run(shards: &[ShardDir]) -> Result<RunSettings> {
         .collect();
     if !missing.is_empty() {
         let more = count - seen.len() as u64 - missing.len() as u64;
-        let tail = if more > 0 {
-            format!(" and {more} more")
-        } else {
-            String::new()
-        };
-        return Err(HarnessError::Run(format!(
-            "missing shard(s): {}{tail}",
-            missing.join(", ")
-        )));
+        return Err(HarnessError::Shards(ShardsProblem::Missing {
+            missing,
+            more,
+        }));
     }
     Ok(base)
 }
@@ -185,30 +179,30 @@ fn check_shard(s: &ShardDir, base: &RunSettings, count: u64, first_dir: &Path) -
     let mut unsharded = s.settings.clone();
     unsharded.shard = None;
     if unsharded != *base {
-        return Err(HarnessError::Run(format!(
-            "{}: belongs to another run than {} (scene, URDF, input files, overrides, seed, trials, mode or harness version differ)",
-            s.dir.display(),
-            first_dir.display()
-        )));
+        return Err(HarnessError::Shards(ShardsProblem::OtherRun {
+            dir: s.dir.clone(),
+            first: first_dir.to_path_buf(),
+        }));
     }
-    let sh = s
-        .settings
-        .shard
-        .ok_or_else(|| HarnessError::Run(format!("{}: is not a shard", s.dir.display())))?;
+    let sh = s.settings.shard.ok_or_else(|| {
+        HarnessError::Shards(ShardsProblem::NotAShard {
+            dir: s.dir.clone(),
+            whole: false,
+        })
+    })?;
     if sh.count != count {
-        return Err(HarnessError::Run(format!(
-            "{}: shard of {} parts, others have {count}",
-            s.dir.display(),
-            sh.count
-        )));
+        return Err(HarnessError::Shards(ShardsProblem::Parts {
+            dir: s.dir.clone(),
+            count: sh.count,
+            others: count,
+        }));
     }
     if sh.index >= sh.count || sh.count > base.trials {
-        return Err(HarnessError::Run(format!(
-            "{}: shard {} of a {}-trial run is not a valid shard (need I < N <= trials)",
-            s.dir.join(RUN_JSON).display(),
-            sh.label(),
-            base.trials
-        )));
+        return Err(HarnessError::Shards(ShardsProblem::Invalid {
+            file: s.dir.join(RUN_JSON),
+            shard: sh.label(),
+            trials: base.trials,
+        }));
     }
     Ok(sh)
 }

@@ -28,7 +28,7 @@ pub struct VerifiedRows {
 /// Every refusal is one line naming `trials.csv` and what is wrong.
 pub fn verify_rows(folder: &RunFolder, seed: u64, range: Range<u64>) -> Result<VerifiedRows> {
     let csv = &folder.csv;
-    let bad = |what: String| HarnessError::Run(format!("{}: {what}", csv.display()));
+    let bad = |what: String| HarnessError::corrupt(csv, what);
     let kept: Kept = read_json(&folder.progress_json).map_err(|e| {
         bad(format!(
             "cannot be verified: no readable {} ({e})",
@@ -76,7 +76,7 @@ pub fn verify_rows(folder: &RunFolder, seed: u64, range: Range<u64>) -> Result<V
 pub fn verify_complete(folder: &RunFolder, seed: u64, range: Range<u64>) -> Result<VerifiedRows> {
     let want = range.end - range.start;
     let v = verify_rows(folder, seed, range)?;
-    let bad = |what: String| HarnessError::Run(format!("{}: {what}", folder.csv.display()));
+    let bad = |what: String| HarnessError::corrupt(&folder.csv, what);
     if v.trailing {
         return Err(bad(format!(
             "{} rows (or a torn line) after the {} recorded in progress.json: an interrupted run; finish it with --resume",

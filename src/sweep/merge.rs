@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::{HarnessError, Result};
+use crate::error::{FolderProblem, HarnessError, Result, ShardsProblem};
 use crate::run::files::{read_json, write_json_atomic};
 use crate::run::lock::FolderLock;
 use crate::run::shards::merge;
@@ -24,10 +24,10 @@ pub fn merge_sweep(out: &Path, dirs: &[PathBuf], force: bool) -> Result<(SweepDe
     let def = one_sweep(dirs, &defs)?;
     let _lock = FolderLock::take(out)?;
     if holds_sweep(out) && !force {
-        return Err(HarnessError::Run(format!(
-            "{}: already holds a sweep; use --force to overwrite",
-            out.display()
-        )));
+        return Err(HarnessError::Folder {
+            dir: out.to_path_buf(),
+            problem: FolderProblem::MergeTarget { what: "sweep" },
+        });
     }
     for p in def.points() {
         let shards: Vec<PathBuf> = dirs.iter().map(|d| def.folder_of(d, &p)).collect();
@@ -42,10 +42,10 @@ pub fn merge_sweep(out: &Path, dirs: &[PathBuf], force: bool) -> Result<(SweepDe
 /// The merged definition of the shards' definitions `defs`: all shards `0..N` of one sweep.
 fn one_sweep(dirs: &[PathBuf], defs: &[SweepDef]) -> Result<SweepDef> {
     let not = |d: &Path, why: String| {
-        HarnessError::Run(format!(
-            "{}: {why}; merge needs all shards of one sweep",
-            d.display()
-        ))
+        HarnessError::Shards(ShardsProblem::OtherSweep {
+            dir: d.to_path_buf(),
+            why,
+        })
     };
     let mut base = defs[0].clone();
     let count = base
@@ -73,9 +73,10 @@ fn one_sweep(dirs: &[PathBuf], defs: &[SweepDef]) -> Result<SweepDef> {
         }
     }
     if let Some(i) = seen.iter().position(|s| !s) {
-        return Err(HarnessError::Run(format!(
-            "shard {i}/{count} of the sweep is missing; merge needs all {count} shard folders"
-        )));
+        return Err(HarnessError::Shards(ShardsProblem::SweepShardMissing {
+            index: i as u64,
+            count,
+        }));
     }
     Ok(base)
 }

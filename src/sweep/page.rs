@@ -14,7 +14,7 @@ use crate::analysis::report::page::{svg_width, CSS};
 use crate::analysis::report::plots::{
     outcome_color, run_color, svg_plot, tick, Figure, Mark, PlotResult,
 };
-use crate::error::{HarnessError, Result};
+use crate::error::{HarnessError, Result, SweepProblem};
 use crate::outcome::Outcome;
 use crate::run::files::read_json;
 use crate::sweep::definition::{SweepDef, SWEEP_JSON};
@@ -23,11 +23,11 @@ use crate::sweep::table::{build_table, SweepRow};
 /// Writes the page of the finished sweep in `dir` to `out` (a temporary file, renamed).
 pub fn write_sweep_report(dir: &Path, out: &Path) -> Result<()> {
     let def: SweepDef = read_json(&dir.join(SWEEP_JSON))?;
-    let rows = build_table(&def, dir).map_err(|e| {
-        HarnessError::Run(format!(
-            "{}: the sweep is not finished or its runs do not verify ({e}); finish it with sweep --resume",
-            dir.display()
-        ))
+    let rows = build_table(&def, dir).map_err(|e| HarnessError::Sweep {
+        dir: dir.to_path_buf(),
+        problem: SweepProblem::Unfinished {
+            cause: e.to_string(),
+        },
     })?;
     let html = sweep_page(&def, &rows)?;
     let tmp = crate::run::files::temp_path(out);

@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::console::warn_line;
-use crate::error::{HarnessError, Result};
+use crate::error::{HarnessError, Result, SweepProblem};
 use crate::run::files::{read_json, write_json_atomic, RunFolder};
 use crate::run::lock::FolderLock;
 use crate::run::request::{RunOptions, RunRequest};
@@ -94,19 +94,18 @@ fn open_sweep(def: &SweepDef, dir: &Path, opts: &RunOptions) -> Result<()> {
         let old: SweepDef = read_json(&json)?;
         let d = old.differences(def);
         if !d.is_empty() {
-            return Err(HarnessError::Run(format!(
-                "{}: holds a sweep with a different definition ({}); --resume needs the same --vary, scene, --set, seed, trials, mode and shard, or use --force to start over",
-                dir.display(),
-                d.join(", ")
-            )));
+            return Err(HarnessError::Sweep {
+                dir: dir.to_path_buf(),
+                problem: SweepProblem::Differs { differences: d },
+            });
         }
     } else if holds_sweep(dir) || RunFolder::new(dir).holds_run() {
         if !opts.force {
-            return Err(HarnessError::Run(format!(
-                "{}: already holds a {}; use --resume to continue it (same definition) or --force to start over",
-                dir.display(),
-                if holds_sweep(dir) { "sweep" } else { "run" }
-            )));
+            let what = if holds_sweep(dir) { "sweep" } else { "run" };
+            return Err(HarnessError::Sweep {
+                dir: dir.to_path_buf(),
+                problem: SweepProblem::Holds { what },
+            });
         }
         remove_old(dir)?;
     }

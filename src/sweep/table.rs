@@ -12,7 +12,7 @@ use std::path::Path;
 
 use crate::analysis::stats::mcnemar_exact;
 use crate::analysis::stats::{wilson, Z95};
-use crate::error::{HarnessError, Result};
+use crate::error::{HarnessError, Result, SweepProblem};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
 use crate::run::settings::RunSettings;
@@ -111,12 +111,13 @@ fn successes_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<(Vec<bool>, Vec
         && settings.shard == def.shard
         && settings.overrides == def.overrides_of(p);
     if !ours {
-        return Err(HarnessError::Run(format!(
-            "{}: holds another run than value {} of this sweep ({}); rerun the sweep with --force",
-            folder.dir.display(),
-            p.index,
-            def.label(p)
-        )));
+        return Err(HarnessError::Sweep {
+            dir: folder.dir.clone(),
+            problem: SweepProblem::ForeignValue {
+                index: p.index,
+                point: def.label(p),
+            },
+        });
     }
     let v = verify_complete(&folder, def.seed, def.range())?;
     let mut outcomes = vec![0u64; Outcome::ALL.len()];

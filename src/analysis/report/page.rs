@@ -93,7 +93,7 @@ impl Page<'_> {
             plots: self.plots,
         };
         let json = serde_json::to_string(&info)
-            .map_err(|e| HarnessError::Run(format!("report data: {e}")))?
+            .map_err(|e| HarnessError::internal("report data", e))?
             .replace('<', "\\u003c")
             .replace('>', "\\u003e")
             .replace('&', "\\u0026");

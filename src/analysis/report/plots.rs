@@ -26,7 +26,7 @@ pub(crate) fn svg(
         root.present()?;
         Ok(())
     })();
-    res.map_err(|e| HarnessError::Run(format!("drawing the {id} plot: {e}")))?;
+    res.map_err(|e| HarnessError::internal(format!("drawing the {id} plot"), e))?;
     Ok(buf)
 }
 

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::error::{HarnessError, Result};
+use crate::error::{FolderProblem, HarnessError, Result};
 use crate::grasp::sampling::{Placement, UniformRange};
 use crate::grasp::seed::SweepParams;
 use crate::run::files::read_json;
@@ -125,31 +125,31 @@ impl RunMeta {
     /// the summary (if any) and the recorded scene.
     pub(crate) fn open(dir: &Path, label: String) -> Result<RunMeta> {
         if !dir.exists() {
-            return Err(HarnessError::Run(format!(
-                "{}: no such run folder",
-                dir.display()
-            )));
+            return Err(HarnessError::Folder {
+                dir: dir.to_path_buf(),
+                problem: FolderProblem::Missing,
+            });
         }
         if !dir.is_dir() {
-            return Err(HarnessError::Run(format!(
-                "{}: not a run folder (it is a file)",
-                dir.display()
-            )));
+            return Err(HarnessError::Folder {
+                dir: dir.to_path_buf(),
+                problem: FolderProblem::NotAFolder,
+            });
         }
         let run_json = dir.join("run.json");
         if !run_json.is_file() {
-            return Err(HarnessError::Run(format!(
-                "{}: not a run folder of this harness (no run.json)",
-                dir.display()
-            )));
+            return Err(HarnessError::Folder {
+                dir: dir.to_path_buf(),
+                problem: FolderProblem::NoRunJson,
+            });
         }
         let settings: RunSettings = read_json(&run_json)?;
         let csv = dir.join("trials.csv");
         if !csv.is_file() {
-            return Err(HarnessError::Run(format!(
-                "{}: the run has no trials.csv",
-                dir.display()
-            )));
+            return Err(HarnessError::Folder {
+                dir: dir.to_path_buf(),
+                problem: FolderProblem::NoRows,
+            });
         }
         let summary_path = dir.join("summary.json");
         let summary = if summary_path.is_file() {
@@ -218,10 +218,10 @@ impl RunMeta {
             .map_err(|e| HarnessError::io(path, "reading", e))?
             .len();
         if len == 0 {
-            return Err(HarnessError::Run(format!(
-                "{}: empty file (no header, no trials)",
-                path.display()
-            )));
+            return Err(HarnessError::corrupt(
+                path,
+                "empty file (no header, no trials)",
+            ));
         }
         let whole =
             whole_length(&mut file, len).map_err(|e| HarnessError::io(path, "reading", e))?;
@@ -235,22 +235,24 @@ impl RunMeta {
         for r in rdr.deserialize::<TrialRecord>() {
             let rec = r.map_err(|e| row_error(path, rows + 1, &e))?;
             if rec.seed != self.settings.seed {
-                return Err(HarnessError::Run(format!(
-                    "{}: row {}: seed {} is not the run's seed {} (rows of another run)",
-                    path.display(),
-                    rows + 1,
-                    rec.seed,
-                    self.settings.seed
-                )));
+                return Err(HarnessError::corrupt(
+                    path,
+                    format!(
+                        "row {}: seed {} is not the run's seed {} (rows of another run)",
+                        rows + 1,
+                        rec.seed,
+                        self.settings.seed
+                    ),
+                ));
             }
             rows += 1;
             f(&rec);
         }
         if rows == 0 {
-            return Err(HarnessError::Run(format!(
-                "{}: the run has no trials (trials.csv holds only its header)",
-                self.dir.display()
-            )));
+            return Err(HarnessError::Folder {
+                dir: self.dir.clone(),
+                problem: FolderProblem::NoTrials,
+            });
         }
         Ok(rows)
     }
@@ -271,13 +273,15 @@ fn check_header<R: std::io::Read>(path: &Path, rdr: &mut csv::Reader<R>) -> Resu
             .zip(expected)
             .position(|(a, b)| a != b)
             .unwrap_or(found.len().min(expected.len()));
-        return Err(HarnessError::Run(format!(
-            "{}: not a trials.csv of this harness (header differs at column {}: expected `{}`, found `{}`)",
-            path.display(),
-            first_diff + 1,
-            expected.get(first_diff).copied().unwrap_or("(end)"),
-            found.get(first_diff).map_or("(end)", |s| s.as_str()),
-        )));
+        return Err(HarnessError::corrupt(
+            path,
+            format!(
+                "not a trials.csv of this harness (header differs at column {}: expected `{}`, found `{}`)",
+                first_diff + 1,
+                expected.get(first_diff).copied().unwrap_or("(end)"),
+                found.get(first_diff).map_or("(end)", |s| s.as_str()),
+            ),
+        ));
     }
     Ok(())
 }
@@ -286,9 +290,9 @@ fn check_header<R: std::io::Read>(path: &Path, rdr: &mut csv::Reader<R>) -> Resu
 fn row_error(path: &Path, row: u64, e: &csv::Error) -> HarnessError {
     let msg = e.to_string().replace(['\n', '\r'], " ");
     if row == 0 {
-        HarnessError::Run(format!("{}: unreadable header: {msg}", path.display()))
+        HarnessError::corrupt(path, format!("unreadable header: {msg}"))
     } else {
-        HarnessError::Run(format!("{}: row {row} is corrupt: {msg}", path.display()))
+        HarnessError::corrupt(path, format!("row {row} is corrupt: {msg}"))
     }
 }
 
