@@ -1,4 +1,5 @@
-//! Command-line arguments (clap) → validated configurations, and the subcommands.
+//! Command-line arguments (clap) and what they map to: run options and a run request
+//! (the subcommands that use them are in [`crate::commands`]).
 // The `///` docs of the argument structs are clap's `--help` text, where `<scene>` and the
 // like are placeholders a user reads, not HTML.
 #![allow(rustdoc::invalid_html_tags)]
@@ -7,27 +8,12 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::analysis::gate::baseline::{Baseline, Entry};
-use crate::analysis::gate::counts::Counts;
-use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
-use crate::analysis::report::page::{default_output, write_report};
+use crate::analysis::gate::verdict::DEFAULT_ALPHA;
 use crate::error::{HarnessError, Result};
-use crate::robot::inspect::{inspect, RobotReport};
-use crate::robot::model::RobotModel;
-use crate::run::files::RunFolder;
-use crate::run::finished::finished_run;
-use crate::run::lock::FolderLock;
 use crate::run::record::Mode;
-use crate::run::request::{run_name, RunOptions, RunRequest};
-use crate::run::runner::run_locked;
+use crate::run::request::{RunOptions, RunRequest};
 use crate::run::settings::Shard;
 use crate::scene;
-use crate::sim::arm::PreparedArm;
-use crate::sweep::definition::{holds_sweep, SweepDef};
-use crate::sweep::page::write_sweep_report;
-use crate::sweep::runner::{run_sweep, SweepRun};
-use crate::sweep::table::SweepRow;
-use crate::sweep::values::parse_vary;
 
 const ABOUT: &str = "Tests robot grasps of randomized cylinders in Rapier physics simulation.";
 
@@ -166,102 +152,6 @@ pub struct CheckArgs {
     pub baseline_run: Option<PathBuf>,
 }
 
-/// `check`: returns the exit code (0 pass, 1 regression) or an error (exit 2).
-///
-/// `--alpha` and `--min-rate` are validated before anything is read or run.
-pub fn check(a: &CheckArgs) -> Result<u8> {
-    check_alpha(a.alpha).map_err(|m| HarnessError::arg("--alpha", m))?;
-    if let Some(r) = a.min_rate {
-        check_min_rate(r).map_err(|m| HarnessError::arg("--min-rate", m))?;
-    }
-    let existing = if a.baseline.exists() {
-        Some(Baseline::read(&a.baseline)?)
-    } else if a.write {
-        None
-    } else {
-        return Err(HarnessError::io(
-            &a.baseline,
-            "reading baseline",
-            std::io::Error::from(std::io::ErrorKind::NotFound),
-        ));
-    };
-    // The folder stays locked while it is judged: nothing rewrites it under the verdict.
-    let (run_dir, _lock) = match &a.run {
-        Some(d) => (d.clone(), FolderLock::take_existing(d)?),
-        None => check_run_now(a, existing.as_ref())?,
-    };
-    let (settings, summary) = finished_run(&run_dir)?;
-    if a.write {
-        let mut b = existing.unwrap_or_default();
-        b.upsert(Entry::from_run(&settings, &summary)?);
-        b.write(&a.baseline)?;
-        crate::console::say_line(&format!(
-            "recorded baseline for scene {} ({}): {}/{} successes, seed {}, in {}",
-            settings.scene,
-            settings.mode.as_str(),
-            summary.successes,
-            summary.trials,
-            settings.seed,
-            a.baseline.display()
-        ));
-        return Ok(0);
-    }
-    let b = existing.expect("read above");
-    let entry = b.entry(&settings.scene, settings.mode.as_str())?;
-    let counts = Counts::from_summary(&summary)?;
-    let verdict = compare(entry, &counts, a.alpha, a.min_rate)?;
-    let changes = entry.changes(&settings)?;
-    crate::console::say(&verdict.report(&changes));
-    if let Some(file) = &a.report {
-        let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
-        runs.push(run_dir.clone());
-        write_report(&runs, file)?;
-        crate::console::say_line(&format!("report: {}", file.display()));
-    }
-    Ok(verdict.exit_code() as u8)
-}
-
-/// The run of a `check` without `--run`: the scene run now with the baseline entry's trial
-/// count and seed (or, with `--write`, the given or previous ones). Returns its folder,
-/// still locked.
-fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf, FolderLock)> {
-    let scene_path = a.scene.clone().unwrap_or_else(default_scene);
-    let loaded = scene::load(&scene_path, &a.set)?;
-    let (trials, seed) = if a.write {
-        let entry = existing.and_then(|b| b.entry(&loaded.scene.name, a.mode.as_str()).ok());
-        (
-            a.trials.or(entry.map(|e| e.trials)).unwrap_or(1000),
-            a.seed.or(entry.map(|e| e.seed)).unwrap_or(1),
-        )
-    } else {
-        let b = existing.expect("read by check");
-        let e = b.entry(&loaded.scene.name, a.mode.as_str())?;
-        (e.trials, e.seed)
-    };
-    let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from("results").join(format!("check-{}-{}", loaded.name, a.mode.as_str()))
-    });
-    let opts = RunOptions {
-        trials,
-        seed,
-        mode: a.mode,
-        threads: a.threads,
-        out: Some(out.clone()),
-        force: true,
-        progress: !a.quiet,
-        by_check: true,
-        ..RunOptions::default()
-    };
-    let req = RunRequest::new(loaded, opts)?;
-    let lock = FolderLock::take(&out)?;
-    let folder = RunFolder::new(&out);
-    if folder.holds_run() && !folder.check_mark.exists() && !a.force {
-        return Err(HarnessError::NotCheckRun { dir: out.clone() });
-    }
-    run_locked(&req, &lock)?;
-    Ok((out, lock))
-}
-
 /// Options of `report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
@@ -274,42 +164,6 @@ pub struct ReportArgs {
     /// Output file (default: the first run's folder/report.html).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-}
-
-/// `report`: writes the HTML report (of a run, two runs, or a sweep) and returns its path.
-pub fn report(a: &ReportArgs) -> Result<PathBuf> {
-    let runs: Vec<PathBuf> = a.folder.iter().chain(&a.runs).cloned().collect();
-    if runs.is_empty() || runs.len() > 2 {
-        return Err(HarnessError::arg(
-            "--run",
-            "give one run or sweep folder, or two runs to compare",
-        ));
-    }
-    let out = a
-        .out
-        .clone()
-        .or_else(|| default_output(&runs))
-        .expect("at least one folder");
-    if let Some(d) = runs.iter().find(|d| holds_sweep(d)) {
-        if runs.len() > 1 {
-            return Err(HarnessError::arg(
-                "--run",
-                format!("{} is a sweep folder: give it alone", d.display()),
-            ));
-        }
-        write_sweep_report(d, &out)?;
-    } else {
-        write_report(&runs, &out)?;
-    }
-    Ok(out)
-}
-
-/// `run --report`: writes `report.html` of the run in `out_dir` (finished or interrupted)
-/// into that folder and returns its path.
-pub fn run_report(out_dir: &Path) -> Result<PathBuf> {
-    let out = out_dir.join("report.html");
-    write_report(&[out_dir.to_path_buf()], &out)?;
-    Ok(out)
 }
 
 /// Options of `merge`.
@@ -349,33 +203,6 @@ pub struct RobotArgs {
     /// Override a scene field by its dotted TOML path, as for `run` (repeatable).
     #[arg(long = "set", value_name = "SECTION.FIELD=VALUE")]
     pub set: Vec<String>,
-}
-
-/// `robot`: loads the scene's robot exactly as a run does (the same errors, exit 2) and
-/// inspects it. The two loader checks a user comes here to diagnose are problems in the
-/// report instead of errors: a home outside the joint limits (the loader's message, the
-/// only problem then) and a largest cylinder wider than the opening.
-pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
-    let loaded = scene::load(&a.scene.clone().unwrap_or_else(default_scene), &a.set)?;
-    let s = &loaded.scene;
-    let mut model = match RobotModel::load(&loaded.robot_files(), &s.robot, &s.gripper) {
-        Ok(m) => m,
-        Err(e @ HarnessError::HomeOutsideLimits { .. }) => {
-            return Ok(RobotReport {
-                text: String::new(),
-                problems: vec![e.to_string()],
-            })
-        }
-        Err(e) => return Err(e),
-    };
-    model.skip_touching_gripper_pairs(s.acceptance.margin);
-    // The physics arm's own checks, as a (default, dynamic) run makes them.
-    PreparedArm::new(&model)?;
-    let mut report = inspect(&model, s.acceptance.margin);
-    if let Err(m) = scene::check_opening(s, model.gripper.opening) {
-        report.problems.push(m);
-    }
-    Ok(report)
 }
 
 /// Options of `run`.
@@ -503,28 +330,6 @@ pub fn run_request(a: &RunArgs) -> Result<RunRequest> {
     RunRequest::new(scene::load(&scene_path, &a.set)?, opts)
 }
 
-/// `pose`: the primary candidate as the JSON of SPEC §6.
-pub fn pose_json(a: &PoseArgs) -> Result<String> {
-    let c = parse_vec3("--center", &a.center)?;
-    let ax = parse_vec3("--axis", &a.axis)?;
-    let cand = crate::grasp::seed::primary_pose(c.into(), ax.into(), a.standoff).map_err(|e| {
-        let arg = match e {
-            crate::grasp::seed::GraspMathError::BadAxis(_) => "--axis",
-            crate::grasp::seed::GraspMathError::BadCenter(_) => "--center",
-            crate::grasp::seed::GraspMathError::BadStandoff(_) => "--standoff",
-        };
-        HarnessError::arg(arg, e.to_string())
-    })?;
-    let m = cand.rotation.matrix();
-    let rows: Vec<[f64; 3]> = (0..3).map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]).collect();
-    let v = serde_json::json!({
-        "theta_min": cand.theta,
-        "position": [cand.position.x, cand.position.y, cand.position.z],
-        "rotation": rows,
-    });
-    Ok(serde_json::to_string(&v).expect("json"))
-}
-
 const SWEEP_ABOUT: &str = "\
 Run the scene once per value of one or more fields, paired on the same trials.
 
@@ -561,142 +366,4 @@ pub struct SweepArgs {
     /// The run options every value shares.
     #[command(flatten)]
     pub run: RunArgs,
-}
-
-/// A finished sweep: its definition, folder and table.
-pub struct SweepDone {
-    /// The definition.
-    pub def: SweepDef,
-    /// The sweep folder.
-    pub dir: PathBuf,
-    /// The rows of `sweep.csv`.
-    pub rows: Vec<SweepRow>,
-}
-
-/// `sweep`: checks every value, runs them, writes `sweep.csv` (and with `--report` the page).
-pub fn sweep(a: &SweepArgs) -> Result<SweepDone> {
-    let vary = a
-        .vary
-        .iter()
-        .map(|v| parse_vary(v))
-        .collect::<Result<Vec<_>>>()?;
-    let opts = run_options(&a.run)?;
-    let scene_path = a.run.scene.clone().unwrap_or_else(default_scene);
-    let base = RunRequest::new(scene::load(&scene_path, &a.run.set)?, opts.clone())?;
-    let scene_file = scene_path.display().to_string();
-    let mut def = SweepDef::new(scene_file, a.run.set.clone(), vary, &opts)?;
-    def.reference = reference_index(&def, a.reference.as_deref())?;
-    let dir = a.run.out.clone().unwrap_or_else(|| {
-        let name = run_name(
-            &base.scene().name,
-            def.seed,
-            def.trials,
-            def.mode,
-            def.shard,
-        );
-        PathBuf::from("results").join(format!("sweep-{name}"))
-    });
-    let sweep = SweepRun {
-        def,
-        scene: scene_path,
-        dir: dir.clone(),
-        run: opts,
-    };
-    check_points(a, &sweep)?;
-    let rows = run_sweep(&sweep)?;
-    if a.run.report {
-        write_sweep_report(&dir, &dir.join("report.html"))?;
-    }
-    Ok(SweepDone {
-        def: sweep.def,
-        dir,
-        rows,
-    })
-}
-
-/// Loads every value of every field alone, then every point, before any run starts; an
-/// error names the `--vary` argument, the field and the value.
-fn check_points(a: &SweepArgs, sweep: &SweepRun) -> Result<()> {
-    let def = &sweep.def;
-    for (arg, v) in a.vary.iter().zip(&def.vary) {
-        for x in &v.values {
-            let mut set = a.run.set.clone();
-            set.push(v.set(x));
-            scene::load(&sweep.scene, &set).map_err(|e| HarnessError::VaryValue {
-                arg: arg.clone(),
-                value: x.clone(),
-                field: v.field.clone(),
-                cause: Box::new(e),
-            })?;
-        }
-    }
-    for p in def.points() {
-        sweep
-            .point_request(&p)
-            .map_err(|e| HarnessError::VaryPoint {
-                args: a.vary.join(" "),
-                point: def.label(&p),
-                cause: Box::new(e),
-            })?;
-    }
-    Ok(())
-}
-
-/// The index of the point `--reference` names (default 0): one value per field,
-/// comma-separated, each equal as text or as a number to the point's value.
-fn reference_index(def: &SweepDef, reference: Option<&str>) -> Result<usize> {
-    let Some(r) = reference else { return Ok(0) };
-    let parts: Vec<&str> = if def.vary.len() == 1 {
-        vec![r.trim()]
-    } else {
-        r.split(',').map(str::trim).collect()
-    };
-    let same = |x: &str, y: &str| {
-        x == y || matches!((x.parse::<f64>(), y.parse::<f64>()), (Ok(a), Ok(b)) if a == b)
-    };
-    let found = def.points().into_iter().find(|p| {
-        p.values.len() == parts.len() && p.values.iter().zip(&parts).all(|(v, q)| same(v, q))
-    });
-    found.map(|p| p.index).ok_or_else(|| {
-        let fields: Vec<&str> = def.vary.iter().map(|v| v.field.as_str()).collect();
-        HarnessError::arg(
-            "--reference",
-            format!(
-                "`{r}`: not a point of the sweep; give one value of each of {} (comma-separated), e.g. {}",
-                fields.join(", "),
-                def.points()[0].values.join(",")
-            ),
-        )
-    })
-}
-
-/// The terminal table of a sweep: per value its field values, successes, rate with Wilson
-/// interval, and the paired counts and McNemar p against the reference.
-pub fn sweep_text(def: &SweepDef, rows: &[SweepRow]) -> String {
-    use crate::analysis::format::{p_value, pct};
-    let fields: Vec<&str> = def.vary.iter().map(|v| v.field.as_str()).collect();
-    let mut s = format!(
-        "sweep of {} | {} values x {} trials | seed {} | paired against value {}\n",
-        fields.join(" x "),
-        rows.len(),
-        rows.first().map_or(0, |r| r.trials),
-        def.seed,
-        def.reference
-    );
-    for r in rows {
-        s.push_str(&format!(
-            "{:>4}  {:<24} {:>6}/{:<6} {:>6} ({}-{})  s->f {:>5}  f->s {:>5}  p {}\n",
-            r.value,
-            r.values.join(","),
-            r.successes,
-            r.trials,
-            pct(r.rate),
-            pct(r.wilson95[0]),
-            pct(r.wilson95[1]),
-            r.success_to_failure,
-            r.failure_to_success,
-            p_value(r.mcnemar_p)
-        ));
-    }
-    s
 }

@@ -15,6 +15,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod commands;
 pub mod console;
 pub mod error;
 pub mod geometry;

@@ -3,15 +3,13 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use grasp_harness::cli::{self, Cli, Command};
-use grasp_harness::console::{say, say_line, warn_line};
+use grasp_harness::cli::Cli;
+use grasp_harness::commands::dispatch;
+use grasp_harness::console::warn_line;
 use grasp_harness::error::HarnessError;
-use grasp_harness::sweep::definition::holds_sweep;
-use grasp_harness::sweep::merge::merge_sweep;
 
 fn main() -> ExitCode {
-    let args = Cli::parse();
-    match dispatch(args) {
+    match dispatch(Cli::parse()) {
         Ok(code) => code,
         Err(HarnessError::Interrupted { done, total }) => {
             warn_line(&format!(
@@ -24,103 +22,4 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
-}
-
-fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
-    match args.command {
-        Some(Command::Pose(p)) => {
-            say_line(&cli::pose_json(&p)?);
-            Ok(ExitCode::SUCCESS)
-        }
-        Some(Command::Run(r)) => run(&r),
-        Some(Command::Check(c)) => match cli::check(&c) {
-            Ok(code) => Ok(ExitCode::from(code)),
-            // `check` has no --resume: an interrupted check simply has no verdict.
-            Err(HarnessError::Interrupted { done, total }) => {
-                warn_line(&format!("interrupted: check stopped after {done} of {total} trials, no verdict; run the check again"));
-                Ok(ExitCode::from(130))
-            }
-            Err(e) => Err(e),
-        },
-        Some(Command::Report(r)) => {
-            let path = cli::report(&r)?;
-            say_line(&format!("wrote {}", path.display()));
-            Ok(ExitCode::SUCCESS)
-        }
-        Some(Command::Merge(m)) if m.shards.iter().any(|d| holds_sweep(d)) => {
-            let (def, rows) = merge_sweep(&m.out, &m.shards, m.force)?;
-            say(&cli::sweep_text(&def, &rows));
-            say_line(&format!("wrote {}", m.out.join("sweep.csv").display()));
-            Ok(ExitCode::SUCCESS)
-        }
-        Some(Command::Sweep(s)) => {
-            let done = cli::sweep(&s)?;
-            say(&cli::sweep_text(&done.def, &done.rows));
-            say_line(&format!("wrote {}", done.dir.join("sweep.csv").display()));
-            if s.run.report {
-                say_line(&format!("wrote {}", done.dir.join("report.html").display()));
-            }
-            Ok(ExitCode::SUCCESS)
-        }
-        Some(Command::Merge(m)) => {
-            let summary = grasp_harness::run::shards::merge(&m.out, &m.shards, m.force)?;
-            say(&summary.human());
-            say_line(&format!("wrote {}", m.out.join("trials.csv").display()));
-            Ok(ExitCode::SUCCESS)
-        }
-        Some(Command::Replay(r)) => {
-            let rep = grasp_harness::run::replay::replay(&r.run, r.trial, r.trajectory.as_deref())?;
-            say(&rep.text);
-            if rep.reproduced {
-                Ok(ExitCode::SUCCESS)
-            } else {
-                Err(HarnessError::ReplayDiffers { trial: r.trial })
-            }
-        }
-        Some(Command::Robot(r)) => {
-            let rep = cli::robot(&r)?;
-            say(&rep.text);
-            for p in &rep.problems {
-                warn_line(&format!("problem: {p}"));
-            }
-            Ok(match rep.problems.len() {
-                0 => ExitCode::SUCCESS,
-                _ => ExitCode::from(2),
-            })
-        }
-        None => run(&args.run),
-    }
-}
-
-fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
-    let req = cli::run_request(r)?;
-    let _ = grasp_harness::run::runner::interrupt_flag();
-    let result = grasp_harness::run::runner::run(&req);
-    let summary_path = req.out.join("summary.json");
-    let summary = match result {
-        Ok(summary) => summary,
-        Err(e @ HarnessError::Interrupted { .. }) => {
-            // The finished trials are written: report what is there, then say interrupted.
-            if r.report {
-                match cli::run_report(&req.out) {
-                    Ok(path) => {
-                        warn_line(&format!("wrote {} (of the trials written)", path.display()))
-                    }
-                    Err(re) => warn_line(&format!("error: no report: {re}")),
-                }
-            }
-            return Err(e);
-        }
-        Err(e) => return Err(e),
-    };
-    say(&summary.human());
-    say_line(&format!(
-        "wrote {} and {}",
-        req.out.join("trials.csv").display(),
-        summary_path.display()
-    ));
-    if r.report {
-        say_line(&format!("wrote {}", cli::run_report(&req.out)?.display()));
-    }
-    Ok(ExitCode::SUCCESS)
 }
