@@ -161,6 +161,22 @@ fn scene_err(path: &Path, message: impl Into<String>) -> HarnessError {
 }
 
 /// Reads, overrides, parses and validates a scene file.
+///
+/// ```
+/// let s = grasp_harness::scene::load(
+///     "scenes/default.toml".as_ref(),
+///     &["physics.finger_friction=0.5".to_string()],
+/// )?;
+/// assert_eq!(s.physics.finger_friction, 0.5);
+/// assert_eq!(s.overrides, ["physics.finger_friction=0.5"]);
+/// let set = ["physics.arm_friction=-1".to_string()];
+/// let bad = grasp_harness::scene::load("scenes/default.toml".as_ref(), &set).unwrap_err();
+/// assert_eq!(
+///     bad.to_string(),
+///     "scenes/default.toml: physics.arm_friction: must be a finite number >= 0, got -1"
+/// );
+/// # Ok::<(), grasp_harness::error::HarnessError>(())
+/// ```
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene> {
     let text =
         std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading scene", e))?;

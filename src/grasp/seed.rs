@@ -216,6 +216,17 @@ pub fn candidate_at(
 }
 
 /// The primary candidate (θ_min, r), eqs. 2–8: what `grasp-harness pose` prints.
+///
+/// ```
+/// use nalgebra::{Point3, Vector3};
+///
+/// // An upright cylinder 0.5 m in front of the base: the pre-grasp is 0.25 m towards it.
+/// let c = grasp_harness::grasp::seed::primary_pose(Point3::new(0.5, 0.0, 0.05), Vector3::z(), 0.25)?;
+/// assert!((c.position - Point3::new(0.25, 0.0, 0.05)).norm() < 1e-12);
+/// let ee_z = c.rotation * Vector3::z(); // points at the centroid (eq. 7)
+/// assert!((ee_z - Vector3::x()).norm() < 1e-12);
+/// # Ok::<(), grasp_harness::grasp::seed::GraspMathError>(())
+/// ```
 pub fn primary_pose(
     center: Point3<f64>,
     axis: Vector3<f64>,

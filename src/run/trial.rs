@@ -101,7 +101,18 @@ impl TrialContext {
     }
 
     /// Runs trial `trial` to its end; never panics on its own (the runner still catches
-    /// panics).
+    /// panics). The same (scene, seed, trial) gives the same record, on any thread.
+    ///
+    /// ```
+    /// use grasp_harness::run::{record::Mode, trial::TrialContext};
+    ///
+    /// let scene = grasp_harness::scene::load("scenes/default.toml".as_ref(), &[])?;
+    /// let ctx = TrialContext::new(&scene, Mode::Kinematic, 1)?;
+    /// let record = ctx.run(0);
+    /// assert_eq!((record.trial, record.seed), (0, 1));
+    /// assert_eq!(record.outcome, ctx.run(0).outcome);
+    /// # Ok::<(), grasp_harness::error::HarnessError>(())
+    /// ```
     pub fn run(&self, trial: u64) -> TrialRecord {
         self.run_detailed(trial, None).record
     }
