@@ -5,7 +5,7 @@
 //! cylinder keeps its state through it, and all contact is simulated at `dt`.
 //!
 //! The rules below were measured against `free_space_steps = 1` (every step `dt`) on the
-//! four shipped scenes (README "Speed"): each one is what took the outcomes to identical.
+//! four shipped scenes (docs/speed.md): each one is what took the outcomes to identical.
 
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Pose;
