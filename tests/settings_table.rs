@@ -35,43 +35,29 @@ fn table<T: serde::Serialize>(v: &T) -> toml::Table {
     toml::Table::try_from(v).expect("a section serialises to a TOML table")
 }
 
+/// The section `name` of type `T`, documented in `file`, read from a scene by `of`.
+fn section<T: Default + serde::Serialize>(
+    name: &'static str,
+    file: &'static str,
+    of: fn(&LoadedScene) -> toml::Table,
+) -> Section {
+    let full = std::any::type_name::<T>();
+    Section {
+        name,
+        file,
+        type_name: full.rsplit("::").next().expect("a type name"),
+        defaults: table(&T::default()),
+        of,
+    }
+}
+
 fn sections() -> Vec<Section> {
     vec![
-        Section {
-            name: "sweep",
-            file: "src/grasp/seed.rs",
-            type_name: "SweepParams",
-            defaults: table(&SweepParams::default()),
-            of: |s| table(&s.sweep),
-        },
-        Section {
-            name: "ik",
-            file: "src/robot/ik.rs",
-            type_name: "IkParams",
-            defaults: table(&IkParams::default()),
-            of: |s| table(&s.ik),
-        },
-        Section {
-            name: "robustness",
-            file: "src/sim/robust.rs",
-            type_name: "RobustConfig",
-            defaults: table(&RobustConfig::default()),
-            of: |s| table(&s.robustness),
-        },
-        Section {
-            name: "outcome",
-            file: "src/sim/simulate.rs",
-            type_name: "Thresholds",
-            defaults: table(&Thresholds::default()),
-            of: |s| table(&s.outcome),
-        },
-        Section {
-            name: "physics",
-            file: "src/sim/settings.rs",
-            type_name: "PhysicsSettings",
-            defaults: table(&PhysicsSettings::default()),
-            of: |s| table(&s.physics),
-        },
+        section::<SweepParams>("sweep", "src/grasp/seed.rs", |s| table(&s.sweep)),
+        section::<IkParams>("ik", "src/robot/ik.rs", |s| table(&s.ik)),
+        section::<RobustConfig>("robustness", "src/sim/robust.rs", |s| table(&s.robustness)),
+        section::<Thresholds>("outcome", "src/sim/simulate.rs", |s| table(&s.outcome)),
+        section::<PhysicsSettings>("physics", "src/sim/settings.rs", |s| table(&s.physics)),
     ]
 }
 
