@@ -316,6 +316,8 @@ pub fn run_options(a: &RunArgs) -> Result<RunOptions> {
         by_check: false,
         progress_label: None,
     };
+    // Checked once before --shard is parsed and once after: a bad --trials or --threads is
+    // named before a bad --shard, as they are listed.
     opts.check()?;
     opts.shard = a.shard.as_deref().map(Shard::parse).transpose()?;
     opts.check()?;

@@ -5,7 +5,7 @@
 //! types that live beside the code they configure) → a cylinder sampled from (run seed,
 //! trial index) ([`grasp::sampling`]) → the seed document's candidates, eqs. 1–10
 //! ([`grasp::seed`]) → IK on the URDF chain ([`robot`]) and parry clearance checks
-//! ([`grasp::acceptance`]), tried in order by [`grasp::sweep`] → in dynamic mode, the Rapier
+//! ([`grasp::acceptance`]), tried in order by [`grasp::candidates`] → in dynamic mode, the Rapier
 //! world driven by joint motors with parry contact checks ([`sim`], the only modules that
 //! name Rapier types, with the nalgebra ↔ glam border in [`geometry`]) → one
 //! [`outcome::Outcome`] in a [`run::record::TrialRecord`] ([`run::trial`]).

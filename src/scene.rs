@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{one_line, HarnessError, Result};
 use crate::grasp::acceptance::AcceptanceConfig;
+use crate::grasp::candidates::SweepConfig;
 use crate::grasp::sampling::{CylinderConfig, TableConfig};
 use crate::grasp::seed::SweepParams;
-use crate::grasp::sweep::SweepConfig;
 use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
 use crate::robot::model::{RobotConfig, RobotFiles};

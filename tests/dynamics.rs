@@ -4,9 +4,9 @@
 mod common;
 use common::*;
 
+use grasp_harness::grasp::candidates::search;
 use grasp_harness::grasp::sampling::Cylinder;
 use grasp_harness::grasp::sampling::{sample_cylinder, trial_rng};
-use grasp_harness::grasp::sweep::sweep;
 use grasp_harness::outcome::Outcome;
 use grasp_harness::run::csv::read_rows;
 use grasp_harness::run::record::{Mode, TrialRecord};
@@ -196,7 +196,7 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
     for k in 0..40 {
         let mut rng = trial_rng(4, k);
         let cyl = sample_cylinder(&ctx.scene.cylinder, &mut rng);
-        let sw = sweep(
+        let sw = search(
             &ctx.robot,
             &ctx.scene.sweep_config(),
             &cyl,

@@ -11,8 +11,8 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use grasp_harness::grasp::candidates::search;
 use grasp_harness::grasp::sampling::{sample_cylinder, trial_rng};
-use grasp_harness::grasp::sweep::sweep;
 use grasp_harness::robot::ik;
 use grasp_harness::run::csv::read_rows;
 use grasp_harness::run::record::Mode;
@@ -131,7 +131,7 @@ fn a_set_stop_ends_ik_sweep_and_trials_at_once() {
     let mut rng = trial_rng(4, 0);
     let cyl = sample_cylinder(&ctx.scene.cylinder, &mut rng);
     let cfg = ctx.scene.sweep_config();
-    assert_eq!(sweep(r, &cfg, &cyl, &mut rng, stop).unwrap_err(), Stopped);
+    assert_eq!(search(r, &cfg, &cyl, &mut rng, stop).unwrap_err(), Stopped);
     for mode in [Mode::Kinematic, Mode::Dynamic] {
         let ctx = context(mode);
         assert_eq!(ctx.run_until(0, stop).unwrap_err(), Stopped, "{mode:?}");

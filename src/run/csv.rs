@@ -24,7 +24,7 @@ pub fn csv_header() -> Vec<u8> {
             mass: 0.0,
             held: false,
         },
-        &crate::grasp::sweep::SweepResult {
+        &crate::grasp::candidates::SweepResult {
             accepted: None,
             tried: 0,
             rejections: [0; 5],

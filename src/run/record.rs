@@ -7,8 +7,8 @@ use serde::de::{self, MapAccess, SeqAccess, Visitor};
 use serde::ser::SerializeStruct;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use crate::grasp::candidates::{AcceptedGrasp, SweepResult};
 use crate::grasp::sampling::Cylinder;
-use crate::grasp::sweep::{AcceptedGrasp, SweepResult};
 use crate::outcome::Outcome;
 use crate::sim::simulate::DynamicColumns;
 

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
-use crate::grasp::sweep::{AcceptedGrasp, SweepResult};
+use crate::grasp::candidates::{AcceptedGrasp, SweepResult};
 use crate::run::csv::{csv_rows, read_rows};
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::inputs::check_inputs;

@@ -2,8 +2,8 @@
 //! mode) → a [`TrialRecord`] with exactly one [`Outcome`].
 
 use crate::error::Result;
+use crate::grasp::candidates::{search, AcceptedGrasp, SweepResult};
 use crate::grasp::sampling::{sample_cylinder, trial_rng, Cylinder};
-use crate::grasp::sweep::{sweep, AcceptedGrasp, SweepResult};
 use crate::outcome::Outcome;
 use crate::robot::model::RobotModel;
 use crate::run::record::{base_record, Mode, TrialRecord};
@@ -144,7 +144,7 @@ impl TrialContext {
         let mut rng = trial_rng(self.seed, trial);
         let cylinder = sample_cylinder(&self.scene.cylinder, &mut rng);
         let cfg = self.scene.sweep_config();
-        let sweep = sweep(&self.robot, &cfg, &cylinder, &mut rng, stop)?;
+        let sweep = search(&self.robot, &cfg, &cylinder, &mut rng, stop)?;
         let mut record = base_record(self.seed, trial, &cylinder, &sweep);
         let mut dynamic = None;
         match (&sweep.accepted, &self.physics) {

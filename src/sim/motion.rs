@@ -4,8 +4,8 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::grasp::candidates::AcceptedGrasp;
 use crate::grasp::sampling::Cylinder;
-use crate::grasp::sweep::AcceptedGrasp;
 use crate::robot::ik::{self, IkParams};
 use crate::robot::model::RobotModel;
 use crate::sim::robust::{plan_tugs, RobustConfig, Tug};

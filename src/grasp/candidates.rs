@@ -1,5 +1,6 @@
-//! The candidate sweep of one trial (SPEC §2.2–2.3): the seed's candidates in order, each
-//! solved by IK and checked for clearance, until one is accepted.
+//! The candidate search of one trial, the seed's "sweep" (SPEC §2.2–2.3): the seed's
+//! candidates in order, each solved by IK and checked for clearance, until one is accepted.
+//! (Not [`crate::sweep`], which sweeps scene fields over whole runs.)
 
 use nalgebra::Isometry3;
 
@@ -66,7 +67,7 @@ fn reject_of(kind: IkFailureKind) -> Rejection {
 /// SPEC §2.2–2.3: candidates in order, each solved for pre-grasp then grasp (warm-started)
 /// and checked for clearance at both; the first that passes is accepted. `Err(Stopped)`
 /// once `stop` is requested (checked after each candidate and inside each IK solve).
-pub fn sweep(
+pub fn search(
     robot: &RobotModel,
     cfg: &SweepConfig,
     cyl: &Cylinder,
