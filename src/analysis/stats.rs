@@ -1,6 +1,7 @@
-//! Exact tail probabilities: the binomial lower tail and the hypergeometric lower tail
-//! behind the regression gate's one-sided Fisher exact test, and the exact McNemar test of
-//! paired outcomes that a sweep reports.
+//! Exact tail probabilities: the binomial point probability and tails, the hypergeometric
+//! lower tail behind the one-sided Fisher exact test (the gate's power comparison), the exact
+//! McNemar tests of paired outcomes (two-sided for a sweep, one-sided for the regression
+//! gate) and the Clopper–Pearson upper bound of a proportion.
 //!
 //! Hand-written, not `statrs`: statrs is not a dependency, and its hypergeometric CDF sums
 //! pmf terms built from ln Γ (`ln_binomial`) from 0 up, which costs O(k) per call and loses
@@ -242,6 +243,88 @@ pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
     (2.0 * binomial_lower_tail(b.min(c), n, 0.5)).min(1.0)
 }
 
+/// Exact one-sided McNemar test of paired binary outcomes: the p-value of H1 "the new
+/// build turns more trials from success into failure (b) than from failure into success
+/// (c)". Under H0 (no change, or a change that helps) each of the n = b + c discordant
+/// pairs is a b with probability ≤ ½ (McNemar 1947; conditional exact form as in Agresti,
+/// *Categorical Data Analysis*, 3rd ed., §11.1.4), so
+///   p = P[X ≥ b] = P[X ≤ c],  X ~ Bin(n, ½),
+/// (equal by the symmetry of Bin(n, ½); `scipy.stats.binomtest(b, b + c, 0.5,
+/// alternative="greater").pvalue`). No discordant pairs (n = 0) give p = 1.
+pub fn mcnemar_one_sided(b: u64, c: u64) -> f64 {
+    binomial_lower_tail(c, b + c, 0.5)
+}
+
+/// The discordant pairs of paired success flags `(reference, new)`: b, the pairs that went
+/// success → failure, and c, the pairs that went failure → success.
+pub fn discordant_pairs(pairs: impl IntoIterator<Item = (bool, bool)>) -> (u64, u64) {
+    let (mut b, mut c) = (0u64, 0u64);
+    for pair in pairs {
+        match pair {
+            (true, false) => b += 1,
+            (false, true) => c += 1,
+            _ => {}
+        }
+    }
+    (b, c)
+}
+
+/// Binomial point probability P[X = k], X ~ Bin(n, p) (Loader's saddle-point form, as
+/// `scipy.stats.binom.pmf(k, n, p)`); 0 for k > n.
+///
+/// Panics if `p` is not in [0, 1].
+pub fn binomial_pmf(k: u64, n: u64, p: f64) -> f64 {
+    assert!(
+        (0.0..=1.0).contains(&p),
+        "binomial_pmf: p = {p} is not a probability"
+    );
+    ln_dbinom(k as f64, n as f64, p, 1.0 - p).exp()
+}
+
+/// Binomial upper tail P[X ≥ k], X ~ Bin(n, p), as the lower tail of n − X ~ Bin(n, 1 − p)
+/// (so a small upper tail keeps its relative accuracy); 1 for k = 0, 0 for k > n.
+///
+/// Panics if `p` is not in [0, 1].
+pub fn binomial_upper_tail(k: u64, n: u64, p: f64) -> f64 {
+    if k == 0 {
+        return 1.0;
+    }
+    if k > n {
+        return 0.0;
+    }
+    binomial_lower_tail(n - k, n, 1.0 - p)
+}
+
+/// One-sided upper confidence bound of a binomial proportion (Clopper & Pearson, "The use of
+/// confidence or fiducial limits illustrated in the case of the binomial", Biometrika 26,
+/// 1934): the p_U with P[Bin(n, p_U) ≤ k] = `beta`, so P[p_U < p] ≤ `beta` for every true p.
+/// Closed form 1 − β^(1/n) for k = 0; otherwise found by bisection (the tail falls as p
+/// grows) to 1e-12. 1 for k ≥ n or n = 0.
+///
+/// Panics unless 0 < `beta` < 1.
+pub fn clopper_pearson_upper(k: u64, n: u64, beta: f64) -> f64 {
+    assert!(
+        beta > 0.0 && beta < 1.0,
+        "clopper_pearson_upper: beta = {beta} is not in (0, 1)"
+    );
+    if k >= n {
+        return 1.0;
+    }
+    if k == 0 {
+        return 1.0 - beta.powf(1.0 / n as f64);
+    }
+    let (mut lo, mut hi) = (k as f64 / n as f64, 1.0);
+    while hi - lo > 1e-12 {
+        let mid = 0.5 * (lo + hi);
+        if binomial_lower_tail(k, n, mid) > beta {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
 /// A lower tail P[X ≤ x] = d(x) · (1 + Σ_{j ≤ x} Π ratio) from the log-density `ld` at x
 /// and the ratio d(j − 1) / d(j) of neighbouring terms, summed downwards until the terms
 /// stop mattering; `lower = false` returns the complement.
@@ -323,6 +406,79 @@ mod tests {
         close(mcnemar_exact(9, 1), 0.021484375, "mcnemar(9, 1)");
         assert_eq!(mcnemar_exact(5, 5), 1.0);
         close(mcnemar_exact(0, 10), 2.0 / 1024.0, "mcnemar(0, 10)");
+    }
+
+    /// One-sided McNemar: exact binomial fractions (the sweep's friction 0.2 and 0.1 pairs,
+    /// 13 and 21 trials lost and none gained, give 2^-13 and 2^-21).
+    #[test]
+    fn mcnemar_one_sided_hand_values() {
+        assert_eq!(mcnemar_one_sided(0, 0), 1.0);
+        close(mcnemar_one_sided(13, 0), 2f64.powi(-13), "13 vs 0");
+        close(mcnemar_one_sided(21, 0), 2f64.powi(-21), "21 vs 0");
+        close(mcnemar_one_sided(9, 1), 11.0 / 1024.0, "9 vs 1");
+        close(mcnemar_one_sided(3, 5), 219.0 / 256.0, "3 vs 5");
+        close(mcnemar_one_sided(0, 4), 1.0, "0 vs 4");
+        // Half the two-sided p whenever b > c.
+        close(
+            2.0 * mcnemar_one_sided(9, 1),
+            mcnemar_exact(9, 1),
+            "two-sided",
+        );
+        assert_eq!(
+            discordant_pairs([(true, false), (false, true), (true, true), (true, false)]),
+            (2, 1)
+        );
+    }
+
+    /// (k, n, p, value) against 40-digit mpmath 1.3.0 sums of C(n, i) p^i (1−p)^(n−i), to
+    /// 1e-12 relative.
+    const PMF_MPMATH: &[(u64, u64, f64, f64)] = &[
+        (7, 20, 0.3, 0.164_261_985_217_236_5),
+        (0, 1000, 0.001, 0.367_695_424_770_964_04),
+        (500, 1000, 0.5, 0.025_225_018_178_360_802),
+        (160, 200, 0.8, 0.070_369_599_041_686_68),
+        (3, 10, 0.5, 0.117_187_5),
+    ];
+    const UPPER_MPMATH: &[(u64, u64, f64, f64)] = &[
+        (7, 160, 0.025, 0.108_025_020_115_609_84),
+        (13, 200, 0.05, 0.203_515_654_011_543_53),
+        (950, 1000, 0.9, 5.995_167_632_379_62e-9),
+        (1, 10, 0.01, 0.095_617_924_991_195_51),
+    ];
+    /// (k, n, beta, p_U) with p_U found by 200 bisection steps on the 40-digit mpmath tail.
+    const CLOPPER_PEARSON_MPMATH: &[(u64, u64, f64, f64)] = &[
+        (0, 100, 0.05, 0.029_513_049_607_039_935),
+        (3, 50, 0.05, 0.147_837_176_364_181_24),
+        (1, 200, 0.05, 0.023_498_470_434_950_709),
+        (10, 75, 0.01, 0.250_666_569_287_878_9),
+    ];
+
+    #[test]
+    fn pmf_upper_tail_and_clopper_pearson_match_mpmath() {
+        let rel = |got: f64, want: f64, what: String, tol: f64| {
+            let r = ((got - want) / want).abs();
+            assert!(r < tol, "{what}: {got:e} vs {want:e}, rel {r:e}");
+        };
+        for &(k, n, p, want) in PMF_MPMATH {
+            rel(
+                binomial_pmf(k, n, p),
+                want,
+                format!("pmf({k}, {n}, {p})"),
+                1e-12,
+            );
+        }
+        for &(k, n, p, want) in UPPER_MPMATH {
+            let got = binomial_upper_tail(k, n, p);
+            rel(got, want, format!("upper({k}, {n}, {p})"), 1e-12);
+        }
+        for &(k, n, b, want) in CLOPPER_PEARSON_MPMATH {
+            let got = clopper_pearson_upper(k, n, b);
+            rel(got, want, format!("cp({k}, {n}, {b})"), 1e-9);
+        }
+        assert_eq!(binomial_upper_tail(0, 5, 0.3), 1.0);
+        assert_eq!(binomial_upper_tail(6, 5, 0.3), 0.0);
+        assert_eq!(binomial_pmf(6, 5, 0.3), 0.0);
+        assert_eq!(clopper_pearson_upper(5, 5, 0.05), 1.0);
     }
 
     #[test]

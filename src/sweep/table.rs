@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use crate::analysis::stats::mcnemar_exact;
+use crate::analysis::stats::{discordant_pairs, mcnemar_exact};
 use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
@@ -73,14 +73,7 @@ fn row(
     success: &[bool],
     outcomes: Vec<u64>,
 ) -> SweepRow {
-    let (mut b, mut c) = (0u64, 0u64);
-    for (r, s) in reference.iter().zip(success) {
-        match (r, s) {
-            (true, false) => b += 1,
-            (false, true) => c += 1,
-            _ => {}
-        }
-    }
+    let (b, c) = discordant_pairs(reference.iter().copied().zip(success.iter().copied()));
     let trials = success.len() as u64;
     let successes = success.iter().filter(|&&s| s).count() as u64;
     let folder = def.folder_of(dir, p);
