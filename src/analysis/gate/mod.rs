@@ -9,12 +9,17 @@
 //!
 //! Parts, in data-flow order: [`baseline`] (the file format: read, write, record a run),
 //! [`counts`] (the trial counts one side brings), [`diff`] (the settings that changed),
-//! [`verdict`] (the rule), [`text`] (the verdict's report), [`error`] (why the gate could
-//! not judge; every [`error::GateError`] is an input problem, exit code 2).
+//! [`power`] (what a paired and an unpaired test can see), [`sequential`] (a group-sequential
+//! design on paired trials), [`simulate`] (their decisions by simulation), [`verdict`] (the
+//! rule), [`text`] (the verdict's report), [`error`] (why the gate could not judge; every
+//! [`error::GateError`] is an input problem, exit code 2).
 
 pub mod baseline;
 pub mod counts;
 pub mod diff;
 pub mod error;
+pub mod power;
+pub mod sequential;
+pub mod simulate;
 pub mod text;
 pub mod verdict;
