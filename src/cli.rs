@@ -7,18 +7,13 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::analysis::gate::baseline::{Baseline, Entry};
-use crate::analysis::gate::counts::Counts;
-use crate::analysis::gate::verdict::{check_alpha, check_min_rate, compare, DEFAULT_ALPHA};
+use crate::analysis::gate::verdict::DEFAULT_ALPHA;
 use crate::analysis::report::page::{default_output, write_report};
 use crate::error::{HarnessError, Result};
 use crate::robot::inspect::{inspect, RobotReport};
 use crate::robot::model::{is_home_outside_limits, RobotModel};
-use crate::run::files::RunFolder;
-use crate::run::finished::finished_run;
-use crate::run::lock::FolderLock;
 use crate::run::record::Mode;
-use crate::run::runner::{run_locked, RunConfig, Shard};
+use crate::run::runner::{RunConfig, Shard};
 use crate::run::trial::TrialContext;
 use crate::scene;
 use crate::sim::arm::PreparedArm;
@@ -83,23 +78,35 @@ pub enum Command {
 }
 
 const CHECK_ABOUT: &str = "\
-Compare a run's success rate against a committed baseline (the CI regression gate).
+Compare a build against a committed baseline on the same trials (the CI regression gate).
 
-Rule: a regression iff the one-sided Fisher exact test of H1 \"the new success rate is lower
-than the baseline's\" gives p < --alpha (default 0.01), or the new rate is below --min-rate
-(if given). The report prints both rates with Wilson 95% intervals, the p-value, every
-changed setting (old -> new) and the outcomes whose share grew.
+The baseline file holds, per scene and mode, each trial's outcome. check reruns exactly
+those trials (same scene file, overrides, seed and trial count; plus any --set) and pairs
+them: b trials went success -> failure, c failure -> success. Rule: a regression iff the
+one-sided exact McNemar test gives p = P[Bin(b + c, 1/2) >= b] < --alpha (default 0.01), or
+the new rate is below --min-rate (if given). The report prints b, c, p, the smallest drop
+the gate catches with 80% power, the trials that turned into failures with their replay
+commands, the outcomes that grew and every changed setting (old -> new).
 
-With --run DIR the finished whole run in DIR is judged (not a shard: merge shards first);
-its counts come from its trials.csv, verified against its progress.json digest, and its
-recorded input files must be unchanged. Otherwise the scene (--scene, --mode, --set) is
-run now with the baseline entry's trial count and seed into --out; a folder there holding
-a run that check made (marked .check-run, e.g. the previous gate) is overwritten, one
-holding any other run is refused unless --force. With --write the run (given or made now) is recorded
-as the baseline entry for its scene and mode instead.
+Without --scene and --mode every entry of the baseline is checked, in one verdict table;
+--scene and --mode pick entries. --sequential runs the trials in 8 looks and stops as soon
+as the verdict is settled (alpha spending; passes once the loss is bounded below what the
+gate can see), at most all of the entry's trials; look k runs into OUT/look-kof8.
 
-Exit codes: 0 no regression, 1 regression, 2 error (corrupt baseline, no entry for this
-scene and mode, bad arguments).";
+With --run DIR the finished whole run in DIR is judged (not a shard: merge shards first;
+it must have the entry's seed and trials); its outcomes come from its trials.csv, verified
+against its progress.json digest, and its recorded input files must be unchanged.
+Otherwise runs go into --out (default results/check-<scene>-<mode>; with several entries
+--out/<scene>-<mode>); a folder there holding a run that check made (marked .check-run) is
+overwritten, one holding any other run is refused unless --force.
+
+--write records runs as baseline entries instead: with --scene/--mode one entry (default
+the default scene, dynamic); without them every entry the file has, with its seed, trials
+and overrides: `check --baseline results/baseline.json --write` regenerates the whole file,
+also from the old counts-only format.
+
+Exit codes: 0 no regression, 1 regression, 2 error (corrupt or old-format baseline, no
+entry for this scene and mode, bad arguments).";
 
 /// Options of `check`.
 #[derive(Debug, Args)]
@@ -110,12 +117,18 @@ pub struct CheckArgs {
     /// Judge this finished run folder instead of running now.
     #[arg(long, value_name = "DIR")]
     pub run: Option<PathBuf>,
-    /// Scene file for a run made now. Default: scenes/default.toml of this repository.
+    /// Check only the entries of this scene, run from this file (default: every entry, each
+    /// from its recorded scene file); with --write, the scene to record (default:
+    /// scenes/default.toml).
     #[arg(long, value_name = "PATH", conflicts_with = "run")]
     pub scene: Option<PathBuf>,
-    /// Mode for a run made now.
-    #[arg(long, value_enum, default_value_t = Mode::Dynamic, conflicts_with = "run")]
-    pub mode: Mode,
+    /// Check only the entries of this mode (default: every mode); with --write, the mode to
+    /// record (default: dynamic).
+    #[arg(long, value_enum, conflicts_with = "run")]
+    pub mode: Option<Mode>,
+    /// Stop as soon as the verdict is settled: the trials in 8 looks, at most all of them.
+    #[arg(long, conflicts_with_all = ["run", "write"])]
+    pub sequential: bool,
     /// Scene overrides for a run made now (repeatable), e.g. --set physics.finger_friction=0.2.
     #[arg(
         long = "set",
@@ -126,13 +139,14 @@ pub struct CheckArgs {
     /// Worker threads for a run made now (1..=1024, default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`); a run a
-    /// previous check made there is overwritten, any other run is refused without --force.
+    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`; with
+    /// several entries `DIR/<scene>-<mode>`); a run a previous check made there is
+    /// overwritten, any other run is refused without --force.
     #[arg(
         long,
         value_name = "DIR",
         conflicts_with = "run",
-        help = "Output folder of a run made now (default: results/check-<scene>-<mode>); a run a previous check made there is overwritten, any other run is refused without --force"
+        help = "Output folder of a run made now (default: results/check-<scene>-<mode>; with several entries DIR/<scene>-<mode>); a run a previous check made there is overwritten, any other run is refused without --force"
     )]
     pub out: Option<PathBuf>,
     /// Overwrite an --out folder that holds a run check did not make.
@@ -144,13 +158,14 @@ pub struct CheckArgs {
     /// Also fail if the new success rate is below this (0..1).
     #[arg(long, value_name = "R")]
     pub min_rate: Option<f64>,
-    /// Record the run as the baseline entry for its scene and mode (review the diff!).
+    /// Record the runs as baseline entries (without --scene/--mode: every entry of the file,
+    /// re-run with its seed and trials); review the diff!
     #[arg(long)]
     pub write: bool,
-    /// Trials of a run made with --write (default: the existing entry's, else 1000).
+    /// Trials of runs made with --write (default: the existing entry's, else 1000).
     #[arg(long, value_name = "N", requires = "write")]
     pub trials: Option<u64>,
-    /// Seed of a run made with --write (default: the existing entry's, else 1).
+    /// Seed of runs made with --write (default: the existing entry's, else 1).
     #[arg(long, value_name = "S", requires = "write")]
     pub seed: Option<u64>,
     /// No progress lines.
@@ -163,109 +178,6 @@ pub struct CheckArgs {
     /// The baseline's run folder, for the side-by-side report.
     #[arg(long, value_name = "DIR", requires = "report")]
     pub baseline_run: Option<PathBuf>,
-}
-
-/// `check`: returns the exit code (0 pass, 1 regression) or an error (exit 2).
-///
-/// `--alpha` and `--min-rate` are validated before anything is read or run.
-pub fn check(a: &CheckArgs) -> Result<u8> {
-    check_alpha(a.alpha).map_err(|m| HarnessError::arg("--alpha", m))?;
-    if let Some(r) = a.min_rate {
-        check_min_rate(r).map_err(|m| HarnessError::arg("--min-rate", m))?;
-    }
-    let existing = if a.baseline.exists() {
-        Some(Baseline::read(&a.baseline)?)
-    } else if a.write {
-        None
-    } else {
-        return Err(HarnessError::io(
-            &a.baseline,
-            "reading baseline",
-            std::io::Error::from(std::io::ErrorKind::NotFound),
-        ));
-    };
-    // The folder stays locked while it is judged: nothing rewrites it under the verdict.
-    let (run_dir, _lock) = match &a.run {
-        Some(d) => (d.clone(), FolderLock::take_existing(d)?),
-        None => check_run_now(a, existing.as_ref())?,
-    };
-    let (settings, summary) = finished_run(&run_dir)?;
-    if a.write {
-        let mut b = existing.unwrap_or_default();
-        b.upsert(Entry::from_run(&settings, &summary)?);
-        b.write(&a.baseline)?;
-        crate::console::say_line(&format!(
-            "recorded baseline for scene {} ({}): {}/{} successes, seed {}, in {}",
-            settings.scene,
-            settings.mode.as_str(),
-            summary.successes,
-            summary.trials,
-            settings.seed,
-            a.baseline.display()
-        ));
-        return Ok(0);
-    }
-    let b = existing.expect("read above");
-    let entry = b.entry(&settings.scene, settings.mode.as_str())?;
-    let counts = Counts::from_summary(&summary)?;
-    let verdict = compare(entry, &counts, a.alpha, a.min_rate)?;
-    let changes = entry.changes(&settings)?;
-    crate::console::say(&verdict.report(&changes));
-    if let Some(file) = &a.report {
-        let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
-        runs.push(run_dir.clone());
-        write_report(&runs, file)?;
-        crate::console::say_line(&format!("report: {}", file.display()));
-    }
-    Ok(verdict.exit_code() as u8)
-}
-
-/// The run of a `check` without `--run`: the scene run now with the baseline entry's trial
-/// count and seed (or, with `--write`, the given or previous ones). Returns its folder,
-/// still locked.
-fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf, FolderLock)> {
-    let scene_path = a.scene.clone().unwrap_or_else(default_scene);
-    let loaded = scene::load(&scene_path, &a.set)?;
-    let (trials, seed) = if a.write {
-        let entry = existing.and_then(|b| b.entry(&loaded.scene.name, a.mode.as_str()).ok());
-        (
-            a.trials.or(entry.map(|e| e.trials)).unwrap_or(1000),
-            a.seed.or(entry.map(|e| e.seed)).unwrap_or(1),
-        )
-    } else {
-        let b = existing.expect("read by check");
-        let e = b.entry(&loaded.scene.name, a.mode.as_str())?;
-        (e.trials, e.seed)
-    };
-    let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from("results").join(format!("check-{}-{}", loaded.scene.name, a.mode.as_str()))
-    });
-    let args = RunArgs {
-        scene: Some(scene_path),
-        trials,
-        seed,
-        mode: a.mode,
-        threads: a.threads,
-        out: Some(out.clone()),
-        shard: None,
-        resume: false,
-        force: true,
-        set: a.set.clone(),
-        quiet: a.quiet,
-        report: false,
-    };
-    let (mut cfg, ctx) = prepare_run(&args)?;
-    cfg.by_check = true;
-    let lock = FolderLock::take(&out)?;
-    let folder = RunFolder::new(&out);
-    if folder.holds_run() && !folder.check_mark.exists() && !a.force {
-        return Err(HarnessError::Run(format!(
-            "{}: already holds a run not made by check; check overwrites only its own runs: use --force or another --out",
-            out.display()
-        )));
-    }
-    run_locked(&cfg, &ctx, &lock)?;
-    Ok((out, lock))
 }
 
 /// Options of `report`.

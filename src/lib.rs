@@ -11,9 +11,11 @@
 //! [`run::record::TrialRecord`] ([`run::trial`]) → ordered, interrupt-safe CSV rows and a
 //! summary ([`run::runner`]) → statistics, the regression gate and the HTML report
 //! ([`analysis`]). A [`sweep`] runs one such run per value of varied scene fields and pairs
-//! them trial by trial. [`cli`] turns arguments into these calls.
+//! them trial by trial, and [`check`] reruns a baseline's trials and pairs them the same way
+//! (the regression gate). [`cli`] turns arguments into these calls.
 
 pub mod analysis;
+pub mod check;
 pub mod cli;
 pub mod console;
 pub mod error;

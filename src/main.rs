@@ -33,7 +33,7 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Run(r)) => run(&r),
-        Some(Command::Check(c)) => match cli::check(&c) {
+        Some(Command::Check(c)) => match grasp_harness::check::check(&c) {
             Ok(code) => Ok(ExitCode::from(code)),
             // `check` has no --resume: an interrupted check simply has no verdict.
             Err(HarnessError::Interrupted { done, total }) => {

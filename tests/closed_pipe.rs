@@ -104,6 +104,8 @@ fn an_interrupted_check_has_no_verdict_and_no_resume_advice() {
             "check",
             "--baseline",
             base.to_str().unwrap(),
+            "--scene",
+            "scenes/default.toml",
             "--mode",
             "dynamic",
             "--quiet",

@@ -1,6 +1,7 @@
 //! The CI regression gate: passes on the baseline's own settings, fails with exit 1 and a
 //! readable report on a degraded configuration, errors with exit 2 on a foreign or corrupt
-//! baseline.
+//! baseline; the committed baseline holds what `.ci/run` gates. (The paired, sequential and
+//! multi-scene gate of issue 21: `tests/gate_paired.rs`.)
 
 mod common;
 use common::*;
@@ -144,33 +145,40 @@ fn corrupt_baseline_is_an_error() {
     let b = write(
         d.path(),
         "baseline.json",
-        "{\"format_version\": 1, \"entries\": [ {\"scene\": ",
+        "{\"format_version\": 2, \"entries\": [ {\"scene\": ",
     );
     let o = harness(&["check", "--baseline", b.to_str().unwrap(), "--quiet"]);
-    assert_bad_input(&o, &["baseline.json"]);
+    assert_bad_input(&o, &["baseline.json", "JSON syntax error"]);
+    let legend = grasp_harness::analysis::gate::codes::legend();
     let b = write(
         d.path(),
         "b2.json",
-        "{\"format_version\": 1, \"entries\": [{\"scene\": \"default\"}]}",
+        &format!("{{\"format_version\": 2, \"outcome_codes\": \"{legend}\", \"entries\": [{{\"scene\": \"default\"}}]}}"),
     );
     let o = harness(&["check", "--baseline", b.to_str().unwrap(), "--quiet"]);
     assert_bad_input(&o, &["b2.json", "missing field"]);
 }
 
+/// The committed baseline parses (format 2) and holds the entries `.ci/run` gates: the
+/// default scene in both modes and the UR5e + 2F-85, each recorded from today's scene file.
 #[test]
-fn committed_baseline_matches_the_default_scene() {
-    // The committed baseline must parse and hold entries for the default scene in both modes.
+fn committed_baseline_matches_the_scenes() {
     let b = grasp_harness::analysis::gate::baseline::Baseline::read(
         &repo().join("results/baseline.json"),
     )
     .expect("committed baseline parses");
-    for mode in ["dynamic", "kinematic"] {
-        let e = b.entry("default", mode).expect("entry");
-        let text = std::fs::read_to_string(scene("default.toml")).unwrap();
+    for (name, file, mode) in [
+        ("default", "default.toml", "dynamic"),
+        ("default", "default.toml", "kinematic"),
+        ("ur5e-2f85", "ur5e-2f85.toml", "dynamic"),
+    ] {
+        let e = b.entry(name, mode).expect("entry");
+        let text = std::fs::read_to_string(scene(file)).unwrap();
         assert_eq!(
             e.scene_text, text,
-            "results/baseline.json is stale for {mode}: regenerate it (README) and review the diff"
+            "results/baseline.json is stale for {name}/{mode}: regenerate it with `grasp-harness check --baseline results/baseline.json --write` and review the diff"
         );
+        assert_eq!(e.scene_file, format!("scenes/{file}"));
     }
 }
 

@@ -5,17 +5,29 @@
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
+use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
 use crate::run::inputs::check_inputs;
 use crate::run::runner::RunSettings;
 use crate::run::summary::Summary;
 use crate::run::verify::verify_complete;
 
-/// The settings of the finished whole run in `dir` and its summary counted from its rows.
+/// A finished whole run as `check` judges it.
+pub struct FinishedRun {
+    /// Its `run.json`.
+    pub settings: RunSettings,
+    /// Its `summary.json` with the counts recounted from the verified rows.
+    pub summary: Summary,
+    /// Each trial's outcome, in trial order (from the verified rows).
+    pub outcomes: Vec<Outcome>,
+}
+
+/// The settings of the finished whole run in `dir`, its summary counted from its rows and
+/// its outcomes.
 ///
 /// Refuses a shard folder, a run whose recorded input files changed, and rows that do not
 /// verify as exactly the run's trials.
-pub fn finished_run(dir: &Path) -> Result<(RunSettings, Summary)> {
+pub fn finished_run(dir: &Path) -> Result<FinishedRun> {
     let folder = RunFolder::new(dir);
     let settings: RunSettings = read_json(&folder.run_json)?;
     if let Some(s) = settings.shard {
@@ -38,5 +50,9 @@ pub fn finished_run(dir: &Path) -> Result<(RunSettings, Summary)> {
     summary.overrides = settings.overrides.clone();
     summary.set_tally(&tally);
     summary.complete = true;
-    Ok((settings, summary))
+    Ok(FinishedRun {
+        outcomes: v.records.iter().map(|r| r.outcome).collect(),
+        settings,
+        summary,
+    })
 }

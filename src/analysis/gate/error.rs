@@ -1,5 +1,6 @@
-//! Why the gate could not judge: a missing or corrupt baseline, a baseline without an entry
-//! for the run's scene and mode, an incomplete run, a bad `alpha` (all exit code 2).
+//! Why the gate could not judge: a missing, corrupt or old-format baseline, a baseline
+//! without an entry for the run's scene and mode, an incomplete run, a bad `alpha` (all exit
+//! code 2).
 
 use std::path::PathBuf;
 
@@ -23,15 +24,21 @@ pub enum GateError {
         /// What is wrong, naming the entry and field (JSON line/column for syntax errors).
         message: String,
     },
+    /// The baseline is of the counts-only format 1, which the paired gate cannot judge by.
+    #[error("{}: format_version {version} holds only counts, and the paired gate needs each trial's outcome: regenerate it with `grasp-harness check --baseline {} --write` (re-runs every entry with its seed and trials)", .path.display(), .path.display())]
+    OldFormat {
+        /// The baseline file.
+        path: PathBuf,
+        /// Its `format_version`.
+        version: u32,
+    },
     /// The baseline has no entry for this scene and mode.
-    #[error("{source_name}: no baseline for scene `{scene}` in mode `{mode}`; it has {available}")]
+    #[error("{source_name}: no baseline for {wanted}; it has {available}")]
     NoEntry {
         /// The baseline file (or `baseline` if it was not read from a file).
         source_name: String,
-        /// Scene asked for.
-        scene: String,
-        /// Mode asked for.
-        mode: String,
+        /// What was asked for: "scene `lying` in mode `dynamic`", "mode `dynamic`".
+        wanted: String,
         /// The `scene/mode` pairs it does have, or `no entries`.
         available: String,
     },
