@@ -15,6 +15,7 @@ use crate::grasp::sweep::SweepConfig;
 use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
 use crate::robot::model::{RobotConfig, RobotFiles};
+use crate::run::fault::FaultConfig;
 use crate::sim::motion::MotionConfig;
 use crate::sim::robust::RobustConfig;
 use crate::sim::settings::PhysicsSettings;
@@ -55,6 +56,13 @@ pub struct Scene {
     pub outcome: OutcomeConfig,
     /// Physics of dynamic trials.
     pub physics: PhysicsSettings,
+    /// A deliberate fault on chosen trials, for testing the regression gate (optional;
+    /// absent = off, and then nothing changes).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::run::fault::FaultConfig::is_off"
+    )]
+    pub fault: FaultConfig,
 }
 
 /// A scene as loaded: the parsed fields plus where it came from and what was overridden.
@@ -294,6 +302,7 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.motion.validate()?;
     s.robustness.validate()?;
     s.outcome.validate()?;
+    s.fault.validate()?;
     check_step_count(&s.motion, &s.physics)?;
     s.physics.validate().map_err(|m| {
         if m.starts_with("physics.") {

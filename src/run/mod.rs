@@ -1,8 +1,10 @@
 //! Trials and runs: the CSV record, one trial end to end, the parallel runner with its
 //! ordered output, summaries, shards and replay, and what keeps a run folder's data whole:
-//! its lock, the digest of its rows, their verification and the digests of its inputs.
+//! its lock, the digest of its rows, their verification and the digests of its inputs; and
+//! the `[fault]` a scene may inject on chosen trials to test the regression gate.
 
 pub mod csv;
+pub mod fault;
 pub mod files;
 pub mod finished;
 pub mod inputs;

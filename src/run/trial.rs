@@ -40,6 +40,9 @@ pub struct TrialContext {
     pub seed: u64,
     /// What the run simulates after the sweep; the run's [`Mode`] follows from it.
     pub physics: Physics,
+    /// The scene's `[fault]`: the trials simulated with the frictionless physics
+    /// ([`crate::run::fault`]), and that physics. `None` when the scene sets no fault.
+    pub fault: Option<(std::ops::Range<u64>, Box<DynamicsContext>)>,
 }
 
 /// What a trial simulates after the sweep: nothing (kinematic) or the grasp in Rapier.
@@ -137,6 +140,15 @@ impl DynamicsContext {
     }
 }
 
+/// `scene` as the trials of a `[fault]` see it: friction 0 on the fingers and the cylinder
+/// ([`crate::run::fault::FaultConfig::frictionless_trials`]).
+fn frictionless(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.physics.finger_friction = 0.0;
+    s.cylinder.friction = 0.0;
+    s
+}
+
 impl TrialContext {
     /// The context of a run of `loaded` in `mode` with `seed`: loads the robot and, in
     /// dynamic mode, prepares the arm for Rapier.
@@ -154,11 +166,25 @@ impl TrialContext {
             Mode::Kinematic => Physics::Kinematic,
             Mode::Dynamic => Physics::Dynamic(Box::new(DynamicsContext::new(&robot, scene)?)),
         };
+        let fault = match (scene.fault.trials(), mode) {
+            (None, _) => None,
+            (Some(_), Mode::Kinematic) => {
+                return Err(crate::error::HarnessError::Scene {
+                    file: loaded.path.clone(),
+                    message: "fault.frictionless_trials: acts on the physics of dynamic trials; a kinematic run has none (remove [fault] or use --mode dynamic)".into(),
+                })
+            }
+            (Some(trials), Mode::Dynamic) => {
+                let faulted = frictionless(scene);
+                Some((trials, Box::new(DynamicsContext::new(&robot, &faulted)?)))
+            }
+        };
         Ok(TrialContext {
             scene: scene.clone(),
             robot,
             seed,
             physics,
+            fault,
         })
     }
 
@@ -218,6 +244,10 @@ impl TrialContext {
             (None, _) => record.outcome = Outcome::NoCandidate,
             (Some(_), Physics::Kinematic) => record.outcome = Outcome::Success,
             (Some((cand, pre, grasp)), Physics::Dynamic(dynx)) => {
+                let dynx = match &self.fault {
+                    Some((trials, faulted)) if trials.contains(&trial) => faulted,
+                    _ => dynx,
+                };
                 dynamic = Some(dynx.simulate_into(
                     &self.robot,
                     &self.scene,
