@@ -127,7 +127,7 @@ pub struct CheckArgs {
     #[arg(long, value_enum, conflicts_with = "run")]
     pub mode: Option<Mode>,
     /// Stop as soon as the verdict is settled: the trials in 8 looks, at most all of them.
-    #[arg(long, conflicts_with_all = ["run", "write"])]
+    #[arg(long, conflicts_with_all = ["run", "write", "report"])]
     pub sequential: bool,
     /// Scene overrides for a run made now (repeatable), e.g. --set physics.finger_friction=0.2.
     #[arg(

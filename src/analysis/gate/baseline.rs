@@ -544,8 +544,11 @@ impl Entry {
         if self.scene.is_empty() {
             return Err("`scene`: empty".into());
         }
-        if self.mode.is_empty() {
-            return Err("`mode`: empty".into());
+        if !matches!(self.mode.as_str(), "dynamic" | "kinematic") {
+            return Err(format!(
+                "`mode`: `{}`, expected `dynamic` or `kinematic`",
+                self.mode
+            ));
         }
         if self.trials == 0 {
             return Err("`trials`: 0; a baseline needs at least one trial".into());
@@ -811,6 +814,12 @@ mod tests {
         let mut bad = entry(8, 10);
         bad.trial_outcomes = vec!["SSSSSSSDDD".into()];
         check(&doc(serde_json::json!([bad])), "are not the counts of");
+        let mut bad = entry(8, 10);
+        bad.mode = "fast".into();
+        check(
+            &doc(serde_json::json!([bad])),
+            "`mode`: `fast`, expected `dynamic` or `kinematic`",
+        );
         let mut bad = entry(8, 10);
         bad.trial_range = [5, 10];
         check(&doc(serde_json::json!([bad])), "`trial_range` [5, 10]");
