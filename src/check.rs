@@ -2,7 +2,7 @@
 //! (made now, or a finished run folder), the paired verdicts ([`crate::analysis::gate`])
 //! and the report; and `check --write`, which records runs as baseline entries.
 //!
-//! A run is started in one place, [`launch`]: the whole run of an entry, or one look of a
+//! A run is started in one place, `launch`: the whole run of an entry, or one look of a
 //! sequential check as a shard of the entry's trials (look k of K is shard k−1/K, so its
 //! trials are exactly those between look k−1 and look k).
 

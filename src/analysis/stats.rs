@@ -297,7 +297,7 @@ pub fn binomial_upper_tail(k: u64, n: u64, p: f64) -> f64 {
 
 /// One-sided upper confidence bound of a binomial proportion (Clopper & Pearson, "The use of
 /// confidence or fiducial limits illustrated in the case of the binomial", Biometrika 26,
-/// 1934): the p_U with P[Bin(n, p_U) ≤ k] = `beta`, so P[p_U < p] ≤ `beta` for every true p.
+/// 1934): the p_U with P[Bin(n, p_U) ≤ k] = `beta`, so P(p_U < p) ≤ `beta` for every true p.
 /// Closed form 1 − β^(1/n) for k = 0; otherwise found by bisection (the tail falls as p
 /// grows) to 1e-12. 1 for k ≥ n or n = 0.
 ///

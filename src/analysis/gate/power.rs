@@ -13,11 +13,11 @@
 //! of S. Suissa & J. J. Shuster, "The 2 × 2 matched-pairs trial: exact unconditional design
 //! and analysis", Biometrics 47, 1991, here conditional on the baseline's margins):
 //! - paired, one-sided exact McNemar ([`mcnemar_one_sided`]): R = {b ≥ b*(c)} with b*(c)
-//!   the smallest b whose p-value is < α, so power = Σ_c P[c] · P[b ≥ b*(c)];
+//!   the smallest b whose p-value is < α, so power = Σ_c P(c) · P(b ≥ b*(c));
 //! - unpaired Fisher on the counts S against S − b + c ([`fisher_one_sided_lower`]):
 //!   R = {b − c ≥ D*}, D* the smallest net loss whose p is < α.
 //!
-//! [`minimal_drop`] finds the drop with 80% power by bisection (power grows with d).
+//! [`Model::minimal_drop`] finds the drop with 80% power by bisection (power grows with d).
 
 use crate::analysis::stats::{
     binomial_pmf, binomial_upper_tail, fisher_one_sided_lower, mcnemar_one_sided,
