@@ -247,7 +247,7 @@ pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
 /// build turns more trials from success into failure (b) than from failure into success
 /// (c)". Under H0 (no change, or a change that helps) each of the n = b + c discordant
 /// pairs is a b with probability ≤ ½ (McNemar 1947; conditional exact form as in Agresti,
-/// *Categorical Data Analysis*, 3rd ed., §11.1.4), so
+/// *Categorical Data Analysis*, 3rd ed., §11.1), so
 ///   p = P[X ≥ b] = P[X ≤ c],  X ~ Bin(n, ½),
 /// (equal by the symmetry of Bin(n, ½); `scipy.stats.binomtest(b, b + c, 0.5,
 /// alternative="greater").pvalue`). No discordant pairs (n = 0) give p = 1.
