@@ -70,23 +70,35 @@ pub enum Command {
 }
 
 const CHECK_ABOUT: &str = "\
-Compare a run's success rate against a committed baseline (the CI regression gate).
+Compare a build against a committed baseline on the same trials (the CI regression gate).
 
-Rule: a regression iff the one-sided Fisher exact test of H1 \"the new success rate is lower
-than the baseline's\" gives p < --alpha (default 0.01), or the new rate is below --min-rate
-(if given). The report prints both rates with Wilson 95% intervals, the p-value, every
-changed setting (old -> new) and the outcomes whose share grew.
+The baseline file holds, per scene and mode, each trial's outcome. check reruns exactly
+those trials (same scene file, overrides, seed and trial count; plus any --set) and pairs
+them: b trials went success -> failure, c failure -> success. Rule: a regression iff the
+one-sided exact McNemar test gives p = P[Bin(b + c, 1/2) >= b] < --alpha (default 0.01), or
+the new rate is below --min-rate (if given). The report prints b, c, p, the smallest drop
+the gate catches with 80% power, the trials that turned into failures with their replay
+commands, the outcomes that grew and every changed setting (old -> new).
 
-With --run DIR the finished whole run in DIR is judged (not a shard: merge shards first);
-its counts come from its trials.csv, verified against its progress.json digest, and its
-recorded input files must be unchanged. Otherwise the scene (--scene, --mode, --set) is
-run now with the baseline entry's trial count and seed into --out; a folder there holding
-a run that check made (marked .check-run, e.g. the previous gate) is overwritten, one
-holding any other run is refused unless --force. With --write the run (given or made now) is recorded
-as the baseline entry for its scene and mode instead.
+Without --scene and --mode every entry of the baseline is checked, in one verdict table;
+--scene and --mode pick entries. --sequential runs the trials in 8 looks and stops as soon
+as the verdict is settled (alpha spending; passes once the loss is bounded below what the
+gate can see), at most all of the entry's trials; look k runs into OUT/look-kof8.
 
-Exit codes: 0 no regression, 1 regression, 2 error (corrupt baseline, no entry for this
-scene and mode, bad arguments).";
+With --run DIR the finished whole run in DIR is judged (not a shard: merge shards first;
+it must have the entry's seed and trials); its outcomes come from its trials.csv, verified
+against its progress.json digest, and its recorded input files must be unchanged.
+Otherwise runs go into --out (default results/check-<scene>-<mode>; with several entries
+--out/<scene>-<mode>); a folder there holding a run that check made (marked .check-run) is
+overwritten, one holding any other run is refused unless --force.
+
+--write records runs as baseline entries instead: with --scene/--mode one entry (default
+the default scene, dynamic); without them every entry the file has, with its seed, trials
+and overrides: `check --baseline results/baseline.json --write` regenerates the whole file,
+also from the old counts-only format.
+
+Exit codes: 0 no regression, 1 regression, 2 error (corrupt or old-format baseline, no
+entry for this scene and mode, bad arguments).";
 
 /// Options of `check`.
 #[derive(Debug, Args)]
@@ -97,12 +109,18 @@ pub struct CheckArgs {
     /// Judge this finished run folder instead of running now.
     #[arg(long, value_name = "DIR")]
     pub run: Option<PathBuf>,
-    /// Scene file for a run made now. Default: scenes/default.toml of this repository.
+    /// Check only the entries of this scene, run from this file (default: every entry, each
+    /// from its recorded scene file); with --write, the scene to record (default:
+    /// scenes/default.toml).
     #[arg(long, value_name = "PATH", conflicts_with = "run")]
     pub scene: Option<PathBuf>,
-    /// Mode for a run made now.
-    #[arg(long, value_enum, default_value_t = Mode::Dynamic, conflicts_with = "run")]
-    pub mode: Mode,
+    /// Check only the entries of this mode (default: every mode); with --write, the mode to
+    /// record (default: dynamic).
+    #[arg(long, value_enum, conflicts_with = "run")]
+    pub mode: Option<Mode>,
+    /// Stop as soon as the verdict is settled: the trials in 8 looks, at most all of them.
+    #[arg(long, conflicts_with_all = ["run", "write", "report"])]
+    pub sequential: bool,
     /// Scene overrides for a run made now (repeatable), e.g. --set physics.finger_friction=0.2.
     #[arg(
         long = "set",
@@ -113,13 +131,14 @@ pub struct CheckArgs {
     /// Worker threads for a run made now (1..=1024, default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`); a run a
-    /// previous check made there is overwritten, any other run is refused without --force.
+    /// Output folder of a run made now (default: `results/check-<scene>-<mode>`; with
+    /// several entries `DIR/<scene>-<mode>`); a run a previous check made there is
+    /// overwritten, any other run is refused without --force.
     #[arg(
         long,
         value_name = "DIR",
         conflicts_with = "run",
-        help = "Output folder of a run made now (default: results/check-<scene>-<mode>); a run a previous check made there is overwritten, any other run is refused without --force"
+        help = "Output folder of a run made now (default: results/check-<scene>-<mode>; with several entries DIR/<scene>-<mode>); a run a previous check made there is overwritten, any other run is refused without --force"
     )]
     pub out: Option<PathBuf>,
     /// Overwrite an --out folder that holds a run check did not make.
@@ -131,13 +150,14 @@ pub struct CheckArgs {
     /// Also fail if the new success rate is below this (0..1).
     #[arg(long, value_name = "R")]
     pub min_rate: Option<f64>,
-    /// Record the run as the baseline entry for its scene and mode (review the diff!).
+    /// Record the runs as baseline entries (without --scene/--mode: every entry of the file,
+    /// re-run with its seed and trials); review the diff!
     #[arg(long)]
     pub write: bool,
-    /// Trials of a run made with --write (default: the existing entry's, else 1000).
+    /// Trials of runs made with --write (default: the existing entry's, else 1000).
     #[arg(long, value_name = "N", requires = "write")]
     pub trials: Option<u64>,
-    /// Seed of a run made with --write (default: the existing entry's, else 1).
+    /// Seed of runs made with --write (default: the existing entry's, else 1).
     #[arg(long, value_name = "S", requires = "write")]
     pub seed: Option<u64>,
     /// No progress lines.

@@ -105,6 +105,31 @@ pub enum HarnessError {
         /// The folder.
         dir: PathBuf,
     },
+    /// `check --run DIR` of a run that is not of its baseline entry's trials (the gate pairs
+    /// trial k with trial k).
+    #[error("{dir}: seed {seed} and {trials} trials, but baseline {entry} pairs seed {entry_seed} and {entry_trials} trials; run those (check runs them when --run is not given)")]
+    NotEntryTrials {
+        /// The run folder.
+        dir: PathBuf,
+        /// Its seed.
+        seed: u64,
+        /// Its trials.
+        trials: u64,
+        /// The entry, `scene/mode`.
+        entry: String,
+        /// The entry's seed.
+        entry_seed: u64,
+        /// The entry's trials.
+        entry_trials: u64,
+    },
+    /// The scene file a baseline entry was made from is not there to run again.
+    #[error("baseline {entry}: scene file {file} not found; run check from the folder the baseline was made in, or give --scene")]
+    EntrySceneMissing {
+        /// The entry, `scene/mode`.
+        entry: String,
+        /// Its scene file, as recorded.
+        file: PathBuf,
+    },
     /// `--resume` of a folder without a readable `run.json`.
     #[error("{dir}: no readable run.json to resume from")]
     NothingToResume {

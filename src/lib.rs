@@ -14,8 +14,10 @@
 //! [`run::request::RunOptions`]) → ordered, interrupt-safe CSV rows, `run.json` and a
 //! summary ([`run::runner`]) → the regression gate and the HTML report ([`analysis`]). A
 //! [`sweep`] runs one such run per value of varied scene fields and pairs them trial by
-//! trial. [`cli`] turns arguments into options and requests, [`commands`] runs the
-//! subcommands, and `main` maps their result to an exit code.
+//! trial, and `check` ([`commands::check`]) reruns a baseline's trials and pairs them the
+//! same way ([`analysis::gate`], the regression gate). [`cli`] turns arguments into options
+//! and requests, [`commands`] runs the subcommands, and `main` maps their result to an exit
+//! code.
 //!
 //! Imports follow these flows: no module imports one that imports it back
 //! (`python3 ../shared/tools/modgraph.py src` lists cycles). Two leaves sit in later

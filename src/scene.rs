@@ -15,6 +15,7 @@ use crate::grasp::seed::SweepParams;
 use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
 use crate::robot::model::{RobotConfig, RobotFiles};
+use crate::run::fault::FaultConfig;
 use crate::sim::motion::{MotionConfig, PlanConfig};
 use crate::sim::robust::RobustConfig;
 use crate::sim::settings::PhysicsSettings;
@@ -56,6 +57,13 @@ pub struct Scene {
     pub outcome: OutcomeConfig,
     /// Physics of dynamic trials.
     pub physics: PhysicsSettings,
+    /// A deliberate fault on chosen trials, for testing the regression gate (optional;
+    /// absent = off, and then nothing changes).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::run::fault::FaultConfig::is_off"
+    )]
+    pub fault: FaultConfig,
 }
 
 /// A scene as loaded: the parsed fields plus where it came from and what was overridden.
@@ -342,6 +350,7 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.motion.validate()?;
     s.robustness.validate()?;
     s.outcome.validate()?;
+    s.fault.validate()?;
     check_step_count(&s.motion, &s.physics)?;
     s.physics.validate()
 }

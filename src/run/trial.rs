@@ -1,13 +1,15 @@
 //! One trial end to end: sample → candidate sweep (IK + clearance) → dynamics (dynamic
 //! mode) → a [`TrialRecord`] with exactly one [`Outcome`].
 
+use std::ops::Range;
+
 use crate::error::Result;
 use crate::grasp::candidates::{search, AcceptedGrasp, SweepResult};
 use crate::grasp::sampling::{sample_cylinder, trial_rng, Cylinder};
 use crate::outcome::Outcome;
 use crate::robot::model::RobotModel;
 use crate::run::record::{base_record, Mode, TrialRecord};
-use crate::scene::LoadedScene;
+use crate::scene::{LoadedScene, Scene};
 use crate::sim::arm::PreparedArm;
 use crate::sim::motion;
 use crate::sim::simulate::{simulate, DynamicResult, StepSample};
@@ -35,6 +37,17 @@ pub struct TrialContext {
     pub seed: u64,
     /// What the run simulates after the sweep; the run's [`Mode`] follows from it.
     pub physics: Physics,
+    /// The scene's `[fault]` ([`crate::run::fault`]); `None` when the scene sets none.
+    pub fault: Option<Fault>,
+}
+
+/// A scene's `[fault]` as the trials see it: which trials are faulted and the scene they
+/// are simulated with instead of the run's.
+pub struct Fault {
+    /// The faulted trials ([`crate::run::fault::FaultConfig::frictionless_trials`]).
+    pub trials: Range<u64>,
+    /// The scene with friction 0 on the fingers and the cylinder.
+    pub scene: Box<Scene>,
 }
 
 /// What a trial simulates after the sweep: nothing (kinematic) or the grasp in Rapier.
@@ -44,6 +57,15 @@ pub enum Physics {
     /// The whole simulated grasp, with the arm prepared as Rapier bodies and colliders
     /// (instantiated per trial); the settings are the scene's, borrowed per trial.
     Dynamic(Box<PreparedArm>),
+}
+
+/// `scene` as the trials of a `[fault]` see it: friction 0 on the fingers and the cylinder
+/// ([`crate::run::fault::FaultConfig::frictionless_trials`]).
+fn frictionless(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.physics.finger_friction = 0.0;
+    s.cylinder.friction = 0.0;
+    s
 }
 
 impl TrialContext {
@@ -62,11 +84,25 @@ impl TrialContext {
             Mode::Kinematic => Physics::Kinematic,
             Mode::Dynamic => Physics::Dynamic(Box::new(PreparedArm::new(&robot)?)),
         };
+        let fault = match (loaded.fault.trials(), mode) {
+            (None, _) => None,
+            (Some(_), Mode::Kinematic) => {
+                return Err(crate::error::HarnessError::Scene {
+                    file: loaded.path.clone(),
+                    message: "fault.frictionless_trials: acts on the physics of dynamic trials; a kinematic run has none (remove [fault] or use --mode dynamic)".into(),
+                })
+            }
+            (Some(trials), Mode::Dynamic) => Some(Fault {
+                trials,
+                scene: Box::new(frictionless(loaded)),
+            }),
+        };
         Ok(TrialContext {
             scene: loaded.clone(),
             robot,
             seed,
             physics,
+            fault,
         })
     }
 
@@ -86,18 +122,29 @@ impl TrialContext {
         }
     }
 
+    /// The scene trial `trial` is simulated with: the run's, or for a trial of the scene's
+    /// `[fault]` its frictionless copy.
+    pub fn physics_scene(&self, trial: u64) -> &Scene {
+        match &self.fault {
+            Some(f) if f.trials.contains(&trial) => &f.scene,
+            _ => &self.scene,
+        }
+    }
+
     /// Plans the motion of the accepted `grasp` of `cyl` and simulates it with `arm` and
-    /// the scene's settings; `Err(Stopped)` once `stop` is requested.
+    /// the settings of `scene` (the run's, or a faulted trial's: [`Self::physics_scene`]);
+    /// `Err(Stopped)` once `stop` is requested.
     pub fn simulate(
         &self,
+        scene: &Scene,
         arm: &PreparedArm,
         cyl: &Cylinder,
         grasp: &AcceptedGrasp,
         trace: Option<&mut dyn FnMut(&StepSample)>,
         stop: Stop,
     ) -> Result<DynamicResult, Stopped> {
-        let plan = motion::plan(&self.robot, &self.scene.plan_config(), grasp, cyl, stop)?;
-        simulate(arm, cyl, &self.scene.sim_config(), &plan, trace, stop)
+        let plan = motion::plan(&self.robot, &scene.plan_config(), grasp, cyl, stop)?;
+        simulate(arm, cyl, &scene.sim_config(), &plan, trace, stop)
     }
 
     /// Runs trial `trial` to its end; never panics on its own (the runner still catches
@@ -151,7 +198,8 @@ impl TrialContext {
             (None, _) => record.outcome = Outcome::NoCandidate,
             (Some(_), Physics::Kinematic) => record.outcome = Outcome::Success,
             (Some(grasp), Physics::Dynamic(arm)) => {
-                let res = self.simulate(arm, &cylinder, grasp, trace, stop)?;
+                let scene = self.physics_scene(trial);
+                let res = self.simulate(scene, arm, &cylinder, grasp, trace, stop)?;
                 set_dynamic(&mut record, &res);
                 dynamic = Some(res);
             }
