@@ -1,6 +1,6 @@
 //! One home per default: the scene sections that have defaults ([sweep], [ik], [robustness],
-//! [outcome], [physics]) keep them in their `Default` impls, and every other place is
-//! checked against those.
+//! [outcome], [physics], [fault]) keep them in their `Default` impls, and every other place
+//! is checked against those.
 //!
 //! Guards that `scenes/default.toml` writes exactly the defaults, and that the tables of
 //! `docs/settings.md` (every field, its default, the shipped scenes' other values and its
@@ -13,6 +13,7 @@ use common::*;
 
 use grasp_harness::grasp::seed::SweepParams;
 use grasp_harness::robot::ik::IkParams;
+use grasp_harness::run::fault::FaultConfig;
 use grasp_harness::scene::{self, LoadedScene};
 use grasp_harness::sim::robust::RobustConfig;
 use grasp_harness::sim::settings::PhysicsSettings;
@@ -58,6 +59,7 @@ fn sections() -> Vec<Section> {
         section::<RobustConfig>("robustness", "src/sim/robust.rs", |s| table(&s.robustness)),
         section::<Thresholds>("outcome", "src/sim/simulate.rs", |s| table(&s.outcome)),
         section::<PhysicsSettings>("physics", "src/sim/settings.rs", |s| table(&s.physics)),
+        section::<FaultConfig>("fault", "src/run/fault.rs", |s| table(&s.fault)),
     ]
 }
 
@@ -146,14 +148,18 @@ fn the_default_scene_writes_the_defaults() {
     }
 }
 
+/// How the doc of an optional field without a default (absent from the serialised
+/// defaults) ends; any other documented field must have a default.
+const NO_DEFAULT: &str = "Default: none.";
+
 #[test]
 fn every_documented_field_has_a_default() {
     for s in sections() {
         let fields: Vec<String> = field_docs(s.file, s.type_name)
             .into_iter()
-            .map(|(f, doc)| {
+            .filter_map(|(f, doc)| {
                 assert!(!doc.is_empty(), "{}.{f} has no doc", s.name);
-                f
+                (s.defaults.contains_key(&f) || !doc.ends_with(NO_DEFAULT)).then_some(f)
             })
             .collect();
         let mut want: Vec<&String> = s.defaults.keys().collect();
