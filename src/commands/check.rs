@@ -30,12 +30,6 @@ use crate::run::settings::{RunSettings, Shard};
 use crate::run::verify::verify_complete;
 use crate::scene;
 
-/// Trials and seed of a baseline entry recorded with `--write` when neither the arguments
-/// nor an existing entry give them.
-pub const DEFAULT_TRIALS: u64 = 1000;
-/// See [`DEFAULT_TRIALS`].
-pub const DEFAULT_SEED: u64 = 1;
-
 /// `check` as a command: its exit code (0 pass, 1 regression); an interrupted check has no
 /// verdict and no `--resume`: a line says so, exit 130.
 pub fn check_command(a: &CheckArgs) -> Result<ExitCode> {
@@ -309,12 +303,14 @@ fn recipes_to_write(a: &CheckArgs, b: &Baseline, all: bool) -> Result<Vec<Recipe
     let name = scene_name(&scene_path, &a.set)?;
     let mode = a.mode.unwrap_or(Mode::Dynamic);
     let old = b.entry(&name, mode.as_str()).ok();
+    // The defaults of a run (RunOptions) when neither the arguments nor an entry say.
+    let default = RunOptions::default();
     Ok(vec![Recipe {
         scene: name,
         scene_file: scene_path.display().to_string(),
         mode: mode.as_str().to_string(),
-        seed: a.seed.or(old.map(|e| e.seed)).unwrap_or(DEFAULT_SEED),
-        trials: a.trials.or(old.map(|e| e.trials)).unwrap_or(DEFAULT_TRIALS),
+        seed: a.seed.or(old.map(|e| e.seed)).unwrap_or(default.seed),
+        trials: a.trials.or(old.map(|e| e.trials)).unwrap_or(default.trials),
         overrides: Vec::new(),
     }])
 }
