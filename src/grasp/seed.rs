@@ -68,13 +68,14 @@ pub struct GraspCandidate {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepParams {
-    /// Pre-grasp standoff r0, metres (default 0.25).
+    /// Pre-grasp standoff r0 of eq. 9, metres: the primary and angle candidates' distance
+    /// from the axis.
     pub standoff: f64,
-    /// Angle step Δθ of eq. 9, degrees (default 30).
+    /// Angle step Δθ of eq. 9, degrees.
     pub angle_step_deg: f64,
-    /// Number of angle alternatives k = 1..n of eq. 9 (default 11).
+    /// Number of angle alternatives k = 1..n of eq. 9, at most `MAX_ANGLE_COUNT`.
     pub angle_count: usize,
-    /// Radii r_i of eq. 10, metres, in order (default [0.30, 0.20, 0.35, 0.15, 0.40]).
+    /// Radii r_i of eq. 10, metres, tried in this order at θ_min (at most `MAX_RADII`).
     pub radii: Vec<f64>,
 }
 
@@ -85,6 +86,11 @@ pub const MAX_ANGLE_COUNT: usize = 1000;
 pub const MAX_RADII: usize = 100;
 
 impl SweepParams {
+    /// The number of candidates: the primary, `angle_count` angles and the radii (eqs. 9–10).
+    pub fn candidate_count(&self) -> usize {
+        1 + self.angle_count + self.radii.len()
+    }
+
     /// Checks the standoff, the angle step and the radii, and the documented bounds
     /// [`MAX_ANGLE_COUNT`] and [`MAX_RADII`]; messages name `sweep.*`.
     pub fn validate(&self) -> Result<(), String> {
@@ -210,6 +216,17 @@ pub fn candidate_at(
 }
 
 /// The primary candidate (θ_min, r), eqs. 2–8: what `grasp-harness pose` prints.
+///
+/// ```
+/// use nalgebra::{Point3, Vector3};
+///
+/// // An upright cylinder 0.5 m in front of the base: the pre-grasp is 0.25 m towards it.
+/// let c = grasp_harness::grasp::seed::primary_pose(Point3::new(0.5, 0.0, 0.05), Vector3::z(), 0.25)?;
+/// assert!((c.position - Point3::new(0.25, 0.0, 0.05)).norm() < 1e-12);
+/// let ee_z = c.rotation * Vector3::z(); // points at the centroid (eq. 7)
+/// assert!((ee_z - Vector3::x()).norm() < 1e-12);
+/// # Ok::<(), grasp_harness::grasp::seed::GraspMathError>(())
+/// ```
 pub fn primary_pose(
     center: Point3<f64>,
     axis: Vector3<f64>,
@@ -241,7 +258,7 @@ pub fn candidates(
     let b = basis(axis)?;
     let t0 = theta_min(&center, &b);
     let step = sweep.angle_step_deg.to_radians();
-    let mut out = Vec::with_capacity(1 + sweep.angle_count + sweep.radii.len());
+    let mut out = Vec::with_capacity(sweep.candidate_count());
     out.push(candidate_at(
         &center,
         &b,

@@ -4,9 +4,9 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::grasp::candidates::AcceptedGrasp;
 use crate::grasp::sampling::Cylinder;
-use crate::grasp::seed::GraspCandidate;
-use crate::robot::ik::{self, IkParams, IkSolution};
+use crate::robot::ik::{self, IkParams};
 use crate::robot::model::RobotModel;
 use crate::sim::robust::{plan_tugs, RobustConfig, Tug};
 use crate::stop::{Stop, Stopped};
@@ -136,22 +136,38 @@ pub fn path_ik(ik: &IkParams) -> IkParams {
     }
 }
 
-/// IK solutions along a straight TCP line from `from` to `to` (same orientation): `n`
-/// waypoints equally spaced in time with min-jerk spacing along the line, each solve
-/// warm-started from the last solved one. The first is `q_from`, the last `q_to` when given;
-/// `None` where the solve failed. `Err(Stopped)` once `stop` is requested (checked per
-/// waypoint and inside each solve).
-#[allow(clippy::too_many_arguments)]
+/// A straight TCP line: its two ends, the joint solution at the start and, if known, at
+/// the end.
+#[derive(Clone, Copy, Debug)]
+pub struct Line<'a> {
+    /// TCP pose at the start.
+    pub from: &'a Isometry3<f64>,
+    /// TCP pose at the end.
+    pub to: &'a Isometry3<f64>,
+    /// Joint solution at `from`: the first waypoint.
+    pub q_from: &'a [f64],
+    /// Joint solution at `to`, the last waypoint when given (else solved by IK).
+    pub q_to: Option<&'a [f64]>,
+}
+
+/// IK solutions along `line` (same orientation at both ends): `n` waypoints equally spaced
+/// in time with min-jerk spacing along the line, each solve warm-started from the last solved
+/// one. The first is `line.q_from`, the last `line.q_to` when given; `None` where the solve
+/// failed. `Err(Stopped)` once `stop` is requested (checked per waypoint and inside each
+/// solve).
 pub fn solve_line(
     robot: &RobotModel,
     n: usize,
     ik: &IkParams,
-    from: &Isometry3<f64>,
-    to: &Isometry3<f64>,
-    q_from: &[f64],
-    q_to: Option<&[f64]>,
+    line: Line,
     stop: Stop,
 ) -> Result<Vec<Option<Vec<f64>>>, Stopped> {
+    let Line {
+        from,
+        to,
+        q_from,
+        q_to,
+    } = line;
     let mut out: Vec<Option<Vec<f64>>> = Vec::with_capacity(n);
     out.push(Some(q_from.to_vec()));
     let mut prev = q_from.to_vec();
@@ -179,20 +195,16 @@ pub fn solve_line(
     Ok(out)
 }
 
-/// Joint waypoints for a straight TCP line ([`solve_line`]); a waypoint that does not solve
-/// is interpolated in joint space between its neighbours' solutions.
-#[allow(clippy::too_many_arguments)]
+/// `n` joint waypoints along `line` ([`solve_line`]); a waypoint that does not solve is
+/// interpolated in joint space between its neighbours' solutions.
 pub fn line_waypoints(
     robot: &RobotModel,
     n: usize,
     ik: &IkParams,
-    from: &Isometry3<f64>,
-    to: &Isometry3<f64>,
-    q_from: &[f64],
-    q_to: Option<&[f64]>,
+    line: Line,
     stop: Stop,
 ) -> Result<Vec<Vec<f64>>, Stopped> {
-    let out = solve_line(robot, n, ik, from, to, q_from, q_to, stop)?;
+    let out = solve_line(robot, n, ik, line, stop)?;
     // Fill unsolved waypoints by joint interpolation between solved neighbours.
     let solved: Vec<usize> = (0..out.len()).filter(|&i| out[i].is_some()).collect();
     let mut filled = Vec::with_capacity(out.len());
@@ -221,48 +233,62 @@ pub fn line_waypoints(
     Ok(filled)
 }
 
-/// The motion plan of an accepted candidate: home → pre-grasp → straight approach to the
-/// grasp → straight lift by `motion.lift_height` in world z → the `robust` tugs, if on.
-/// Tug waypoints are `dt` apart (one per physics step). `Err(Stopped)` once `stop` is requested.
-#[allow(clippy::too_many_arguments)]
+/// The scene sections a motion plan reads, borrowed from the scene, and the physics step.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanConfig<'a> {
+    /// Phase durations, lift height and waypoints (`[motion]`).
+    pub motion: &'a MotionConfig,
+    /// The tugs after the hold (`[robustness]`).
+    pub robustness: &'a RobustConfig,
+    /// The IK solver of the waypoints (`[ik]`; lines and tugs use [`path_ik`] of it).
+    pub ik: &'a IkParams,
+    /// The physics step (`physics.dt`): tugs have a waypoint per step, and lines too when
+    /// `motion.line_waypoints` is 0.
+    pub dt: f64,
+}
+
+/// The motion plan of an accepted grasp: home → pre-grasp → straight approach to the
+/// grasp → straight lift by `motion.lift_height` in world z → the robustness tugs, if on.
+/// `Err(Stopped)` once `stop` is requested.
 pub fn plan(
     robot: &RobotModel,
-    motion: &MotionConfig,
-    robust: &RobustConfig,
-    ik: &IkParams,
-    cand: &GraspCandidate,
+    cfg: &PlanConfig,
+    accepted: &AcceptedGrasp,
     cyl: &Cylinder,
-    pre: &IkSolution,
-    grasp: &IkSolution,
-    dt: f64,
     stop: Stop,
 ) -> Result<MotionPlan, Stopped> {
+    let PlanConfig {
+        motion,
+        robustness: robust,
+        ik,
+        dt,
+    } = *cfg;
+    let AcceptedGrasp {
+        candidate: cand,
+        pre,
+        grasp,
+    } = accepted;
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
     let ik = &path_ik(ik);
     // The line ends on the grasp solution the candidate's clearance was checked at (within
     // the scene's IK tolerance of the pose, so the last step may move the TCP up to 1 mm).
-    let approach = line_waypoints(
-        robot,
-        motion.waypoints_over(motion.approach, dt),
-        ik,
-        &pre_tcp,
-        &grasp_tcp,
-        &pre.q,
-        Some(&grasp.q),
-        stop,
-    )?;
+    let approach = Line {
+        from: &pre_tcp,
+        to: &grasp_tcp,
+        q_from: &pre.q,
+        q_to: Some(&grasp.q),
+    };
+    let n = motion.waypoints_over(motion.approach, dt);
+    let approach = line_waypoints(robot, n, ik, approach, stop)?;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
-    let lift = line_waypoints(
-        robot,
-        motion.waypoints_over(motion.lift, dt),
-        ik,
-        &grasp_tcp,
-        &lift_tcp,
-        &grasp.q,
-        None,
-        stop,
-    )?;
+    let lift = Line {
+        from: &grasp_tcp,
+        to: &lift_tcp,
+        q_from: &grasp.q,
+        q_to: None,
+    };
+    let lift = line_waypoints(robot, motion.waypoints_over(motion.lift, dt), ik, lift, stop)?;
     let lifted_q = lift.last().expect("a waypoint");
     let (tugs, cut_short) = if cyl.held {
         (Vec::new(), false)

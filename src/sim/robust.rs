@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::robot::ik::IkParams;
 use crate::robot::model::RobotModel;
-use crate::sim::motion::solve_line;
+use crate::sim::motion::{solve_line, Line};
 use crate::stop::{Stop, Stopped};
 use crate::validate::{finite, positive};
 
@@ -140,7 +140,13 @@ pub fn plan_tugs(
             let direction = Vector3::from(*d).normalize();
             let shift = Translation3::from(direction * cfg.distance(accel));
             let far = shift * lifted_tcp;
-            let path = solve_line(robot, n, ik_params, lifted_tcp, &far, lifted_q, None, stop)?;
+            let line = Line {
+                from: lifted_tcp,
+                to: &far,
+                q_from: lifted_q,
+                q_to: None,
+            };
+            let path = solve_line(robot, n, ik_params, line, stop)?;
             let Some(there) = path.into_iter().collect::<Option<Vec<_>>>() else {
                 return Ok((out, true));
             };

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::validate::{in_range, non_negative, positive};
+
 /// Rapier's friction model.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -33,7 +35,7 @@ pub enum FrictionCombine {
 #[serde(rename_all = "snake_case")]
 pub enum ArmMode {
     /// The arm's joints are kinematic, moved exactly along the plan; only the gripper's
-    /// degrees of freedom are simulated. The default.
+    /// degrees of freedom are simulated.
     #[default]
     Kinematic,
     /// The arm's joints driven by motors along the plan.
@@ -45,37 +47,32 @@ pub enum ArmMode {
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FollowerDrive {
-    /// Each follower's motor holds it at its mimic value of the drive's actual position
-    /// (stiff position control); the drive alone squeezes, with F times the pads' width
-    /// change per unit of the drive moving alone. The default: on the Panda it squeezes with
-    /// the set force exactly, steadily, and keeps the fingers centred.
+    /// Each follower held by a stiff joint spring at its mimic value of the drive's actual
+    /// position; the drive alone squeezes, with F times the pads' width change per unit of
+    /// the drive moving alone. On the Panda it squeezes with the set force exactly and keeps
+    /// the fingers centred; on the 2F-85 within 1.5 %.
     #[default]
     Servo,
-    /// A multibody DoF coupling to the drive (Rapier's, solved with the contacts); the drive
-    /// alone squeezes through the linkage, with F |dw/dθ| by virtual work. Right for a
-    /// linkage such as the Robotiq 2F-85; on the Panda's two fingers the coupling carries
-    /// the second finger's whole squeeze and the grip falls to about 2 N of 20.
+    /// A multibody DoF coupling to the drive (Rapier's, solved with the contacts, no warm
+    /// start); the drive alone squeezes through the linkage, with F |dw/dθ| by virtual work.
+    /// Dynamic arm only.
     Coupling,
-    /// The coupling, and each follower also squeezing with its own velocity-mode motor (a
-    /// share |multiplier| of the effort). The coupling and the motors fight: the Panda's
-    /// squeeze swings between 7 and 20 N from step to step.
+    /// The coupling, and each follower also squeezing with its own share |multiplier| of the
+    /// effort. Dynamic arm only.
     CouplingAndMotors,
-    /// Each follower squeezing with its own motor, no constraint tying them: the set force
-    /// exactly, but nothing centres the fingers, so a held cylinder slides with both along
-    /// the closing line.
+    /// Each follower squeezing with its own share of the effort, no constraint tying them:
+    /// the set force exactly, but nothing centres the fingers, so a held cylinder slides with
+    /// both along the closing line.
     Motors,
 }
 
 impl FollowerDrive {
     /// Whether followers are coupled to the drive.
     pub fn couples(self) -> bool {
-        matches!(
-            self,
-            FollowerDrive::Coupling | FollowerDrive::CouplingAndMotors
-        )
+        matches!(self, FollowerDrive::Coupling | FollowerDrive::CouplingAndMotors)
     }
 
-    /// Whether followers have their own motors.
+    /// Whether followers are driven (by a spring or an effort of their own).
     pub fn motors(self) -> bool {
         self != FollowerDrive::Coupling
     }
@@ -85,88 +82,97 @@ impl FollowerDrive {
 ///
 /// The table geometry and the cylinder/table friction are not part of it: the world is
 /// built from the scene's `[table]` and `cylinder.friction` (see [`crate::sim::world::WorldSpec`]).
+/// The defaults ([`Default`]) are the default scene's; `docs/settings.md` lists them with
+/// every shipped scene's other values (generated and checked by `tests/settings_table.rs`).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsSettings {
-    /// Time step (s). 1/240: the motors and contacts below were tuned at this rate.
+    /// Time step (s). 1/240 (SPEC §1): the motors and contacts were tuned at this rate.
     pub dt: f64,
     /// How the arm moves (optional; default `kinematic`): `kinematic` moves its joints along
     /// the plan exactly and simulates the gripper alone; `dynamic` drives the arm's joints
-    /// with motors.
+    /// with motors, so the arm yields and lags.
     #[serde(default)]
     pub arm: ArmMode,
-    /// Gravity magnitude (m/s², along −z). Acts on the cylinder only: arm links are compensated.
+    /// Gravity magnitude (m/s², along −z). Acts on the cylinder only: the arm links are
+    /// gravity-compensated, as the real Panda controller compensates gravity.
     pub gravity: f64,
-    /// Rapier solver iterations (substeps) per step. 1: with 4 PGS iterations it gave the
-    /// same outcomes as Rapier's default 4 × 1 on 400 default trials at half the cost.
+    /// Rapier solver iterations (substeps) per step, 1..=100. One, with 4 PGS iterations,
+    /// agreed with 2 × 1 on all of 200 default trials at 1.3× less cost (1 × 1 dropped 5
+    /// of 155 grasps).
     pub solver_iterations: usize,
-    /// Rapier internal PGS iterations per solver iteration. 4 (Rapier's default is 1;
-    /// 1 × 1 dropped 111 of 319 grasps).
+    /// Rapier internal PGS iterations per substep, 1..=100 (Rapier's default is 1): with 4
+    /// the pads' friction anchors rocked a held cylinder (2 mrad) and it crept up to 0.05 mm
+    /// per tug; 8 cost no measurable time.
     pub internal_pgs_iterations: usize,
     /// Rapier's relax (stabilization) PGS iterations per substep, the pass without position
-    /// bias (optional; default 1, Rapier's). Friction is solved in this pass.
+    /// bias, 1..=100 (optional; default 1, Rapier's).
     #[serde(default = "default_one")]
     pub stabilization_iterations: usize,
-    /// Whether Rapier also solves friction in the biased PGS pass (optional; default false,
-    /// Rapier's "no friction when applying bias" rule). With false, friction gets only the
-    /// relax pass's iterations (1 by default) per step.
+    /// Whether Rapier also solves friction in its biased PGS pass (optional; default false,
+    /// Rapier's "no friction when applying bias" rule, which leaves friction the relax pass's
+    /// one iteration per step). On in the shipped scenes: a held cylinder crept 0.8 mm per
+    /// 10 m/s² tug with it off, 0.004 mm with it and the pad anchors.
     #[serde(default)]
     pub friction_in_bias_pass: bool,
-    /// Rapier CCD substeps; 0 switches CCD off. 0: nothing in a grasp is fast enough to tunnel,
-    /// and Rapier's automatic CCD of "fast" arm links cost a quarter of each step.
+    /// Rapier CCD substeps, 0..=100; 0 switches CCD off: nothing in a grasp moves fast
+    /// enough to tunnel, and Rapier's CCD of the arm links cost a quarter of each step.
     pub ccd_substeps: usize,
-    /// Rapier contact recycling. false: with it on, contacts go stale and grasps miss.
+    /// Rapier contact recycling. Off: with it on, contacts went stale, fingers stopped 5 mm
+    /// short or sank 4 mm in, and grasps missed.
     pub contact_recycling: bool,
-    /// Friction model. coulomb: one cone per contact point (multibody contacts use it anyway).
+    /// Friction model. Coulomb cones, one per contact point: Rapier's default since 0.29 is
+    /// `simplified`, and grasping wants the cones (multibody contacts use them anyway).
     pub friction_model: FrictionModelSetting,
-    /// How friction coefficients of a collider pair combine. average (Rapier's default).
+    /// How the friction coefficients of a collider pair combine (Rapier's default is
+    /// `average`).
     pub friction_combine: FrictionCombine,
-    /// Friction coefficient of the finger colliders (1). 0.9 (SPEC §1).
+    /// Friction coefficient of the finger colliders (SPEC §1; the cylinder's and the
+    /// table's are in their sections).
     pub finger_friction: f64,
-    /// Friction coefficient of the other arm colliders (1). 0.9, like the fingers.
+    /// Friction coefficient of the other arm colliders, like the fingers'.
     pub arm_friction: f64,
-    /// Contact spring natural frequency (Hz), all contacts. 100: stiffer than Rapier's 30, so
-    /// fingers sink 0.3 mm at 20 N (0.8 mm at 60 Hz, about 2 mm at 30 Hz).
+    /// Contact spring natural frequency (Hz), all contacts. Stiffer than Rapier's 30: at
+    /// 20 N a finger sinks 0.3 mm into the cylinder (0.8 mm at 60 Hz, about 2 mm at 30 Hz).
     pub contact_natural_frequency: f64,
-    /// Contact spring damping ratio (1). 1: critically damped (Rapier's 10 is for piles).
+    /// Contact spring damping ratio: 1 is critically damped (Rapier's 10 is for piles).
     pub contact_damping_ratio: f64,
     /// Cylinder collider: 0 = Rapier's exact cylinder; n ≥ 3 = convex n-sided prism with
-    /// circumradius = radius, a face towards −z. Default 0: an upright 32-gon prism creeps
-    /// 1–11 mm on the table untouched, the exact cylinder stays within 0.04 mm. Lying scenes
-    /// use 32: Rapier 0.36 makes an exact lying cylinder roll off by itself (2.6 cm in 1 s),
-    /// a prism rests on a face (< 0.05 mm in 1 s); its inscribed radius is 0.5 % smaller.
+    /// circumradius = radius, a face towards −z. Upright cylinders use the exact one: an
+    /// upright 32-gon prism creeps 1–11 mm on the table untouched, the exact cylinder stays
+    /// within 0.04 mm. Lying scenes use 32: Rapier 0.36 makes an exact lying cylinder roll off
+    /// by itself (2.6 cm in 1 s), a prism rests on a face (< 0.05 mm in 1 s); its inscribed
+    /// radius is 0.5 % smaller.
     pub cylinder_prism_sides: usize,
     /// Cylinder angular damping (1/s). Rapier has no rolling friction: this keeps a lying
     /// cylinder from rolling away on solver noise.
     pub cylinder_angular_damping: f64,
-    /// Cylinder linear damping (1/s). 0: the cylinder should fall and slide freely.
+    /// Cylinder linear damping (1/s): none, so the cylinder falls and slides freely.
     pub cylinder_linear_damping: f64,
-    /// Arm joint motor stiffness (1/s², acceleration-based). 1e5: sub-mm tracking.
+    /// Arm joint motor stiffness (1/s², acceleration-based): sub-mm tracking (0.35.2 made
+    /// motors more compliant, kp = 1e3 left millimetre errors).
     pub arm_kp: f64,
-    /// Arm joint motor damping (1/s, acceleration-based). 2√kp ≈ 632: critically damped.
+    /// Arm joint motor damping (1/s, acceleration-based): about 2√kp, critically damped.
     pub arm_kd: f64,
-    /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque (1). 1.
+    /// Scale on the URDF `limit.effort` used as each arm motor's max force/torque.
     pub arm_effort_scale: f64,
     /// Grip force (N): the normal force each pad applies once the pads stall on the
-    /// cylinder, for any gripper. The closing fingers move at `finger_speed` until then; the
-    /// drive's effort follows from the linkage by virtual work at the actual width (see
-    /// [`crate::sim::grip`]). 20: the Panda URDF's finger effort limit.
+    /// cylinder, for any gripper; the drive's force or torque follows from the linkage by
+    /// virtual work at the actual width (see [`crate::sim::grip`]). The Panda URDF's finger
+    /// effort limit (a real Franka Hand holds 70 N; a 2F-85 20 to 235 N).
     pub grip_force: f64,
-    /// The drive's closing speed (m/s for a prismatic drive, rad/s for a revolute one).
-    /// 0.1: the Panda gripper's speed class; fast enough to close 4 cm in 0.4 s, slow
-    /// enough not to bat the cylinder.
+    /// The drive's closing speed until the pads stall (m/s for a prismatic drive, rad/s for a
+    /// revolute one): the Panda gripper's speed class, fast enough to close 4 cm in 0.4 s,
+    /// slow enough not to bat the cylinder.
     pub finger_speed: f64,
     /// Static friction between the pads and the cylinder at position level (optional;
-    /// default true): a pad that touches the cylinder from the close phase on sticks to it
-    /// while the friction it needs is inside the Coulomb cone, and slides beyond it (see
-    /// [`crate::sim::stiction`]). false: Rapier's velocity-level friction alone, which lets
-    /// a held cylinder creep under changing loads.
+    /// default true): from the close phase on a pad that touches the cylinder sticks to it
+    /// while the friction it needs is inside the Coulomb cone, and the cylinder slides when
+    /// every holding pad's friction is at its limit (see [`crate::sim::stiction`]). false:
+    /// Rapier's velocity-level friction alone, which lets a held cylinder creep.
     #[serde(default = "default_true")]
     pub pad_stiction: bool,
-    /// How the gripper's `<mimic>` followers follow the drive (optional; default
-    /// `servo`). The finger_* motor settings are the drive's, in its units
-    /// (m/s for a prismatic drive, rad/s for a revolute one); a follower's motor, when it
-    /// has one, takes its share of the grip effort (|multiplier| × the drive's).
+    /// How the gripper's `<mimic>` followers follow the drive (optional; default `servo`).
     #[serde(default)]
     pub gripper_followers: FollowerDrive,
     /// Free-space step (optional; default 8): before the fingers close, while every arm
@@ -181,11 +187,13 @@ pub struct PhysicsSettings {
     /// covers in 0.05 s at its speed there (optional; default 0.05).
     #[serde(default = "default_free_space_clearance")]
     pub free_space_clearance: f64,
-    /// Runaway bound on any checked body's linear speed (m/s). 20: nothing in a grasp moves faster.
+    /// Runaway bound on any checked body's linear speed (m/s): faster is `unstable`;
+    /// nothing in a grasp moves that fast.
     pub max_body_speed: f64,
-    /// Runaway bound on any checked body's angular speed (rad/s). 200.
+    /// Runaway bound on any checked body's angular speed (rad/s): faster is `unstable`.
     pub max_body_angular_speed: f64,
-    /// Runaway bound on the distance of any checked body from the origin (m). 5.
+    /// Runaway bound on the distance of any checked body from the origin (m): farther has
+    /// left the world, `unstable`.
     pub world_radius: f64,
 }
 
@@ -212,9 +220,9 @@ impl Default for PhysicsSettings {
             arm: ArmMode::Kinematic,
             gravity: 9.81,
             solver_iterations: 1,
-            internal_pgs_iterations: 4,
+            internal_pgs_iterations: 8,
             stabilization_iterations: 1,
-            friction_in_bias_pass: false,
+            friction_in_bias_pass: true,
             ccd_substeps: 0,
             contact_recycling: false,
             friction_model: FrictionModelSetting::Coulomb,
@@ -243,68 +251,38 @@ impl Default for PhysicsSettings {
 }
 
 impl PhysicsSettings {
-    /// Checks every field; the error names the first bad field and what was expected.
+    /// Checks every field; the error names the first bad field (`physics.*`) and what was
+    /// expected, in the words of [`crate::validate`].
     pub fn validate(&self) -> Result<(), String> {
-        fn pos(name: &str, v: f64) -> Result<(), String> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!(
-                    "physics.{name} = {v}: expected a finite number > 0"
-                ))
-            }
-        }
-        fn nonneg(name: &str, v: f64) -> Result<(), String> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(format!(
-                    "physics.{name} = {v}: expected a finite number >= 0"
-                ))
-            }
-        }
+        let pos = |name: &str, v: f64| positive(&format!("physics.{name}"), v);
+        let nonneg = |name: &str, v: f64| non_negative(&format!("physics.{name}"), v);
+        let range = |name: &str, v: usize, lo: usize, hi: usize| {
+            in_range(&format!("physics.{name}"), v as u64, lo as u64, hi as u64)
+        };
         pos("dt", self.dt)?;
         if self.dt > 0.05 {
-            return Err(format!("physics.dt = {}: expected at most 0.05 s", self.dt));
+            return Err(format!(
+                "physics.dt: must be at most 0.05 s, got {}",
+                self.dt
+            ));
         }
         nonneg("gravity", self.gravity)?;
-        if !(1..=100).contains(&self.solver_iterations) {
-            return Err(format!(
-                "physics.solver_iterations = {}: expected 1..=100",
-                self.solver_iterations
-            ));
-        }
-        if !(1..=100).contains(&self.internal_pgs_iterations) {
-            return Err(format!(
-                "physics.internal_pgs_iterations = {}: expected 1..=100",
-                self.internal_pgs_iterations
-            ));
-        }
-        if self.arm == ArmMode::Kinematic && self.gripper_followers.couples() {
-            return Err(format!(
-                "physics.gripper_followers = {:?}: a multibody coupling needs physics.arm = \"dynamic\" \
-                 (Rapier 0.36 solves no coupling, motor or limit next to kinematic joints); use \"servo\" or \"motors\"",
-                self.gripper_followers
-            ));
-        }
-        if !(1..=100).contains(&self.stabilization_iterations) {
-            return Err(format!(
-                "physics.stabilization_iterations = {}: expected 1..=100",
-                self.stabilization_iterations
-            ));
-        }
-        if self.ccd_substeps > 100 {
-            return Err(format!(
-                "physics.ccd_substeps = {}: expected 0..=100",
-                self.ccd_substeps
-            ));
-        }
-        if !(1..=100).contains(&self.free_space_steps) {
-            return Err(format!(
-                "physics.free_space_steps = {}: expected 1..=100 (1: every step is dt)",
-                self.free_space_steps
-            ));
-        }
+        range("solver_iterations", self.solver_iterations, 1, 100)?;
+        range(
+            "internal_pgs_iterations",
+            self.internal_pgs_iterations,
+            1,
+            100,
+        )?;
+        range(
+            "stabilization_iterations",
+            self.stabilization_iterations,
+            1,
+            100,
+        )?;
+        range("ccd_substeps", self.ccd_substeps, 0, 100)?;
+        range("free_space_steps", self.free_space_steps, 1, 100)
+            .map_err(|m| format!("{m} (1: every step is dt)"))?;
         pos("free_space_clearance", self.free_space_clearance)?;
         nonneg("finger_friction", self.finger_friction)?;
         nonneg("arm_friction", self.arm_friction)?;
@@ -312,7 +290,7 @@ impl PhysicsSettings {
         nonneg("contact_damping_ratio", self.contact_damping_ratio)?;
         if matches!(self.cylinder_prism_sides, 1 | 2) || self.cylinder_prism_sides > 256 {
             return Err(format!(
-                "physics.cylinder_prism_sides = {}: expected 0 (exact) or 3..=256",
+                "physics.cylinder_prism_sides: must be 0 (exact) or 3..=256, got {}",
                 self.cylinder_prism_sides
             ));
         }
@@ -323,6 +301,13 @@ impl PhysicsSettings {
         pos("arm_effort_scale", self.arm_effort_scale)?;
         pos("grip_force", self.grip_force)?;
         pos("finger_speed", self.finger_speed)?;
+        if self.arm == ArmMode::Kinematic && self.gripper_followers.couples() {
+            return Err(format!(
+                "physics.gripper_followers: {:?} couples the followers, which needs physics.arm = \"dynamic\" \
+                 (Rapier 0.36 solves no coupling, motor or limit next to kinematic joints); use \"servo\" or \"motors\"",
+                self.gripper_followers
+            ));
+        }
         pos("max_body_speed", self.max_body_speed)?;
         pos("max_body_angular_speed", self.max_body_angular_speed)?;
         pos("world_radius", self.world_radius)?;

@@ -21,21 +21,25 @@ use crate::sim::world::{self, pose_to_iso, vec_to_na, TrialWorld, WorldSpec};
 use crate::stop::{Stop, Stopped};
 use crate::validate::{non_negative, positive};
 
-/// Decision thresholds, SPEC §3 (the scene's `[outcome]` section).
+/// Decision thresholds, SPEC §3 (the scene's `[outcome]` section). The defaults
+/// ([`Default`]) are SPEC §3's and the default scene's (`docs/settings.md`).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Thresholds {
-    /// Max TCP position error at the pre-grasp (m). 0.01.
+    /// `unreached` if the TCP is farther than this from the pre-grasp pose when the approach
+    /// should start (m; SPEC §3: 1 cm).
     pub reach_pos: f64,
-    /// Max TCP rotation error at the pre-grasp (deg). 5.
+    /// ... or turned more than this (deg; SPEC §3: 5°).
     pub reach_rot_deg: f64,
-    /// Max cylinder centroid shift before closing (m). 0.02.
+    /// `knocked` if the cylinder centroid moved more than this before the fingers closed (m;
+    /// SPEC §3: 2 cm).
     pub knock_shift: f64,
-    /// Max cylinder axis tilt before closing (deg). 10.
+    /// ... or its axis tilted more than this (deg; SPEC §3: 10°).
     pub knock_tilt_deg: f64,
-    /// Contact prediction distance for finger contacts (m). 0.001.
+    /// A finger within this distance of the cylinder touches it (m; SPEC §3: 1 mm).
     pub contact_distance: f64,
-    /// Min cylinder centroid rise after hold (m). 0.08.
+    /// `success` needs the centroid raised at least this much after the hold (m; SPEC §3:
+    /// 0.08 m).
     pub lift_min: f64,
 }
 
@@ -230,12 +234,7 @@ fn steps_of(duration: f64, dt: f64) -> u64 {
 }
 
 #[allow(clippy::nonminimal_bool)] // written as !(ok) so NaN counts as bad
-fn check_inputs(
-    arm: &PreparedArm,
-    cyl: &Cylinder,
-    dur: &MotionConfig,
-    plan: &MotionPlan,
-) -> Result<(), String> {
+fn check_inputs(arm: &PreparedArm, cyl: &Cylinder, plan: &MotionPlan) -> Result<(), String> {
     let n = arm.n_arm;
     let ok_vec = |v: &[f64]| v.len() == n && v.iter().all(|x| x.is_finite());
     if !ok_vec(&plan.home) || !ok_vec(&plan.pregrasp) {
@@ -251,10 +250,6 @@ fn check_inputs(
     }
     if !(plan.gripper_open.is_finite() && plan.gripper_closed.is_finite()) {
         return Err("plan: the gripper's open and closed values must be finite".into());
-    }
-    let d = [dur.pregrasp, dur.approach, dur.close, dur.lift, dur.hold];
-    if !d.iter().all(|x| x.is_finite() && *x >= 0.0) || dur.pregrasp <= 0.0 {
-        return Err("durations must be finite, >= 0, pregrasp > 0".into());
     }
     if !(cyl.radius > 0.0 && cyl.height > 0.0 && cyl.mass > 0.0)
         || !cyl.center.coords.iter().all(|x| x.is_finite())
@@ -289,26 +284,33 @@ fn phases_of(cyl: &Cylinder) -> &'static [Phase] {
     }
 }
 
+/// The scene sections a simulated trial reads, borrowed from the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct SimConfig<'a> {
+    /// The world besides the arm and the cylinder: `[physics]`, `[table]`, the cylinder's
+    /// friction.
+    pub world: WorldSpec<'a>,
+    /// Phase durations (`[motion]`).
+    pub motion: &'a MotionConfig,
+    /// Outcome thresholds (`[outcome]`).
+    pub thresholds: &'a Thresholds,
+}
+
 /// Simulates one grasp trial: home → pre-grasp → [reach check] → approach → [knock check]
 /// → close → [contact check] → lift → hold → [contacts + lift]. The world is rebuilt on every
-/// call, so equal inputs give bit-identical results. Inconsistent inputs (wrong vector
-/// lengths, non-finite values) come back as `Unstable` with the reason; this never panics on them.
-/// `Err(Stopped)` once `stop` is requested (checked every step).
-#[allow(clippy::too_many_arguments)]
+/// call, so equal inputs give bit-identical results. The settings are the scene's, checked
+/// when it was loaded ([`crate::scene::validate`]); a plan or cylinder that does not fit the
+/// arm (wrong vector lengths, non-finite values) comes back as `Unstable` with the reason;
+/// this never panics on it. `Err(Stopped)` once `stop` is requested (checked every step).
 pub fn simulate(
     arm: &PreparedArm,
     cyl: &Cylinder,
-    spec: &WorldSpec,
-    dur: &MotionConfig,
+    cfg: &SimConfig,
     plan: &MotionPlan,
-    thr: &Thresholds,
     mut trace: Option<&mut dyn FnMut(&StepSample)>,
     stop: Stop,
 ) -> Result<DynamicResult, Stopped> {
-    if let Err(e) = spec
-        .validate()
-        .and_then(|_| check_inputs(arm, cyl, dur, plan))
-    {
+    if let Err(e) = check_inputs(arm, cyl, plan) {
         return Ok(DynamicResult {
             outcome: Outcome::Unstable,
             unstable_reason: Some(format!("bad input: {e}")),
@@ -318,7 +320,7 @@ pub fn simulate(
             },
         });
     }
-    let mut run = TrialRun::new(arm, cyl, spec, dur, plan, thr, stop);
+    let mut run = TrialRun::new(arm, cyl, &cfg.world, cfg.motion, plan, cfg.thresholds, stop);
     let (outcome, unstable_reason) = run.run(phases_of(cyl), &mut trace)?;
     run.cols.sim_steps = Some(run.step);
     Ok(DynamicResult {

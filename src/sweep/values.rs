@@ -16,7 +16,7 @@ pub const MAX_VALUES: usize = 10_000;
 /// One `--vary` argument, parsed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Vary {
-    /// The scene field's dotted path, e.g. `physics.finger_max_force`.
+    /// The scene field's dotted path, e.g. `physics.grip_force`.
     pub field: String,
     /// Its values, each the text of a `--set` value, in sweep order.
     pub values: Vec<String>,
@@ -39,7 +39,7 @@ pub fn parse_vary(arg: &str) -> Result<Vary> {
     let field = field.trim();
     if field.is_empty() || field.split('.').any(|p| p.trim().is_empty()) {
         return Err(bad(
-            "expected a dotted scene field before `=`, e.g. physics.finger_max_force".into(),
+            "expected a dotted scene field before `=`, e.g. physics.grip_force".into(),
         ));
     }
     let spec = spec.trim();
@@ -187,7 +187,7 @@ mod tests {
 
     #[test]
     fn ranges_are_inclusive_and_round() {
-        let v = values("physics.finger_max_force=2:30:15");
+        let v = values("physics.grip_force=2:30:15");
         assert_eq!(v.len(), 15);
         assert_eq!(
             (v[0].as_str(), v[1].as_str(), v[14].as_str()),
@@ -217,7 +217,7 @@ mod tests {
     #[test]
     fn bad_specs_name_the_argument() {
         for (arg, needle) in [
-            ("physics.finger_max_force", "expected SECTION.FIELD="),
+            ("physics.grip_force", "expected SECTION.FIELD="),
             ("=1,2", "dotted scene field"),
             ("a..b=1,2", "dotted scene field"),
             ("a.b=1:2:0", "COUNT `0`"),
