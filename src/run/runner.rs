@@ -218,6 +218,7 @@ fn new_summary(req: &RunRequest) -> Summary {
         unstable_reasons: Default::default(),
         robust_tested: 0,
         robust_held: 0,
+        robust_partial: 0,
         overrides: scene.overrides.clone(),
         threads: req.threads,
         wall_seconds: 0.0,

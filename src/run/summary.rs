@@ -55,6 +55,10 @@ pub struct Tally {
     /// ... and still held after every tug: the robust successes.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub robust_held: u64,
+    /// Tugged successes with at least one planned tug the arm could not do
+    /// (`robust_not_done` > 0): their `robust_held` covers only the tugs that ran.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robust_partial: u64,
 }
 
 fn is_zero(n: &u64) -> bool {
@@ -98,6 +102,7 @@ impl Tally {
         if let Some(held) = r.dynamic.robust_held {
             self.robust_tested += 1;
             self.robust_held += held as u64;
+            self.robust_partial += (r.dynamic.robust_not_done.unwrap_or(0) > 0) as u64;
         }
         if let Some(reason) = &r.unstable_reason {
             *self
@@ -124,6 +129,7 @@ impl Tally {
         }
         self.robust_tested += other.robust_tested;
         self.robust_held += other.robust_held;
+        self.robust_partial += other.robust_partial;
     }
 
     /// Successful trials.
@@ -173,6 +179,9 @@ pub struct Summary {
     /// Tugged successes still held after every tug: the robust successes.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub robust_held: u64,
+    /// Tugged successes with a planned tug the arm could not do; absent when none.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robust_partial: u64,
     /// `--set` overrides applied.
     pub overrides: Vec<String>,
     /// Threads used (not part of the result).
@@ -200,6 +209,7 @@ impl Summary {
         self.unstable_reasons = t.unstable_reasons.clone();
         self.robust_tested = t.robust_tested;
         self.robust_held = t.robust_held;
+        self.robust_partial = t.robust_partial;
     }
 
     /// Sets the wall-clock seconds and the rate of `trials_run` trials over them (0 when no
@@ -223,6 +233,7 @@ impl Summary {
             unstable_reasons: self.unstable_reasons.clone(),
             robust_tested: self.robust_tested,
             robust_held: self.robust_held,
+            robust_partial: self.robust_partial,
         }
     }
 
@@ -234,15 +245,20 @@ impl Summary {
         let pct = |x: f64| format!("{:.1}%", 100.0 * x);
         let w = wilson(self.robust_held, self.trials, Z95);
         let rate = self.robust_held as f64 / self.trials.max(1) as f64;
+        let partial = match self.robust_partial {
+            0 => String::new(),
+            n => format!(" ({n} with tugs the arm could not do: robust_not_done)"),
+        };
         format!(
-            "robust success: {} / {} = {}  (95% Wilson interval {} – {}); {} of {} tugged successes still held\n",
+            "robust success: {} / {} = {}  (95% Wilson interval {} – {}); {} of {} tugged successes still held{}\n",
             self.robust_held,
             self.trials,
             pct(rate),
             pct(w[0]),
             pct(w[1]),
             self.robust_held,
-            self.robust_tested
+            self.robust_tested,
+            partial,
         )
     }
 

@@ -93,13 +93,10 @@ pub struct MotionPlan {
 /// The tugs of a trial with the timing and loss rule they are run with.
 #[derive(Clone, Debug, Default)]
 pub struct RobustPlan {
-    /// The tugs, in order, up to the first whose path IK failed.
+    /// The tugs to run, in order.
     pub tugs: Vec<Tug>,
-    /// Whether a tug's path IK failed, which cut the sequence short there (the tugs after
-    /// it are not planned): the trial is then not robust, whatever the tugs before did.
-    pub cut_short: bool,
-    /// Tugs the section asks for (directions × accelerations).
-    pub planned: usize,
+    /// Planned tugs left out because the arm cannot follow their straight line.
+    pub not_done: usize,
     /// Duration of each half of a tug, s.
     pub move_time: f64,
     /// Slip (m) at which the cylinder counts as lost.
@@ -266,44 +263,48 @@ pub fn plan(
     let AcceptedGrasp {
         candidate: cand,
         pre,
-        grasp,
+        ..
     } = accepted;
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
     let ik = &path_ik(ik);
-    // The line ends on the grasp solution the candidate's clearance was checked at (within
-    // the scene's IK tolerance of the pose, so the last step may move the TCP up to 1 mm).
+    // The approach ends on its own solution at the grasp pose, and the lift starts there:
+    // the candidate's grasp solution, solved from the pre-grasp in one jump, may lie on
+    // another branch of a redundant arm than the path's continuation (a kinematic arm would
+    // make that jump in one step; motors lag it out).
     let approach = Line {
         from: &pre_tcp,
         to: &grasp_tcp,
         q_from: &pre.q,
-        q_to: Some(&grasp.q),
+        q_to: None,
     };
     let n = motion.waypoints_over(motion.approach, dt);
     let approach = line_waypoints(robot, n, ik, approach, stop)?;
+    let grasped = approach.last().expect("a waypoint");
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
     let lift = Line {
         from: &grasp_tcp,
         to: &lift_tcp,
-        q_from: &grasp.q,
+        q_from: grasped,
         q_to: None,
     };
-    let lift = line_waypoints(robot, motion.waypoints_over(motion.lift, dt), ik, lift, stop)?;
+    let lift = line_waypoints(
+        robot,
+        motion.waypoints_over(motion.lift, dt),
+        ik,
+        lift,
+        stop,
+    )?;
     let lifted_q = lift.last().expect("a waypoint");
-    let (tugs, cut_short) = if cyl.held {
-        (Vec::new(), false)
+    let tugs = if cyl.held {
+        Default::default()
     } else {
         plan_tugs(robot, robust, ik, &lift_tcp, lifted_q, dt, stop)?
     };
     Ok(MotionPlan {
         robust: RobustPlan {
-            tugs,
-            cut_short,
-            planned: if robust.enabled && !cyl.held {
-                robust.directions.len() * robust.accelerations.len()
-            } else {
-                0
-            },
+            tugs: tugs.run,
+            not_done: tugs.not_done,
             move_time: robust.move_time,
             slip_limit: robust.slip_limit,
         },

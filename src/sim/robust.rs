@@ -112,15 +112,27 @@ pub struct Tug {
     pub out: Vec<Vec<f64>>,
     /// Back to the lifted configuration: `out` reversed.
     pub back: Vec<Vec<f64>>,
+    /// Whether a tug planned before it could not be done: its acceleration then cannot be
+    /// the trial's `robust_max_accel`, whose tugs must all have held.
+    pub after_not_done: bool,
+}
+
+/// The tugs of a trial, and how many of the planned ones the arm cannot do.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tugs {
+    /// The tugs to run, in order.
+    pub run: Vec<Tug>,
+    /// Planned tugs left out: the arm cannot follow their straight line (IK fails along it,
+    /// e.g. at a joint limit).
+    pub not_done: usize,
 }
 
 /// The tugs of a trial lifted to `lifted_tcp` at `lifted_q` (`ik_params`: the path IK of
-/// [`crate::sim::motion::path_ik`]), acceleration by acceleration:
-/// each moves the TCP along a straight line out by D and back, IK solved at every physics
-/// step (`dt`) of the minimum-jerk profile, warm-started along the path, so the TCP follows
-/// the line and its peak acceleration is the nominal one; the way back retraces it. The sequence stops at the first
-/// tug whose path does not solve (`true` in the result: cut short). Empty when the section
-/// is off.
+/// [`crate::sim::motion::path_ik`]), acceleration by acceleration: each moves the TCP along
+/// a straight line out by D and back, IK solved at every physics step (`dt`) of the
+/// minimum-jerk profile, warm-started along the path, so the TCP follows the line and its
+/// peak acceleration is the nominal one; the way back retraces it. A tug whose line does not
+/// solve is left out and counted. Empty when the section is off.
 pub fn plan_tugs(
     robot: &RobotModel,
     cfg: &RobustConfig,
@@ -129,10 +141,10 @@ pub fn plan_tugs(
     lifted_q: &[f64],
     dt: f64,
     stop: Stop,
-) -> Result<(Vec<Tug>, bool), Stopped> {
-    let mut out = Vec::new();
+) -> Result<Tugs, Stopped> {
+    let mut tugs = Tugs::default();
     if !cfg.enabled {
-        return Ok((out, false));
+        return Ok(tugs);
     }
     let n = cfg.steps(dt) as usize + 1;
     for &accel in &cfg.accelerations {
@@ -147,21 +159,24 @@ pub fn plan_tugs(
                 q_to: None,
             };
             let path = solve_line(robot, n, ik_params, line, stop)?;
-            let Some(there) = path.into_iter().collect::<Option<Vec<_>>>() else {
-                return Ok((out, true));
+            let Some(out) = path.into_iter().collect::<Option<Vec<_>>>() else {
+                tugs.not_done += 1;
+                continue;
             };
             // The way back is the way out reversed: the minimum-jerk profile is symmetric,
             // s(1 − τ) = 1 − s(τ), so the TCP retraces the line and ends at `lifted_q`.
-            let back = there.iter().rev().cloned().collect();
-            out.push(Tug {
+            let back = out.iter().rev().cloned().collect();
+            let after_not_done = tugs.not_done > 0;
+            tugs.run.push(Tug {
                 accel,
                 direction,
-                out: there,
+                out,
                 back,
+                after_not_done,
             });
         }
     }
-    Ok((out, false))
+    Ok(tugs)
 }
 
 /// What the tugs did to the grasp.

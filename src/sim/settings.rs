@@ -69,7 +69,10 @@ pub enum FollowerDrive {
 impl FollowerDrive {
     /// Whether followers are coupled to the drive.
     pub fn couples(self) -> bool {
-        matches!(self, FollowerDrive::Coupling | FollowerDrive::CouplingAndMotors)
+        matches!(
+            self,
+            FollowerDrive::Coupling | FollowerDrive::CouplingAndMotors
+        )
     }
 
     /// Whether followers are driven (by a spring or an effort of their own).

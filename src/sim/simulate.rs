@@ -103,15 +103,17 @@ pub struct DynamicColumns {
     /// Largest slip of the cylinder in the gripper during the robustness tugs (mm; `None`
     /// unless the hold succeeded with `[robustness]` enabled).
     pub robust_slip_mm: Option<f64>,
-    /// Whether the cylinder was still held after every tug.
+    /// Whether every planned tug ran and the cylinder was still held after each (false when
+    /// a tug could not be done: `robust_not_done` > 0).
     pub robust_held: Option<bool>,
-    /// Largest peak acceleration (m/s²) whose tugs, and all before them, held (0: none).
+    /// Largest peak acceleration (m/s²) whose tugs, and all before them, ran and held (0: none).
     pub robust_max_accel: Option<f64>,
     /// Largest shift of the cylinder in the gripper over one tug (its end against its start), mm.
     pub robust_creep_mm: Option<f64>,
     /// Largest |measured peak TCP acceleration / nominal − 1| over the tugs run.
     pub robust_accel_dev: Option<f64>,
-    /// Tugs not run because the IK of a tug's straight path failed (that tug and the rest).
+    /// Planned tugs not run because the IK of their straight path failed (the arm cannot
+    /// follow that line, e.g. out of reach); the others still run.
     pub robust_not_done: Option<u32>,
 }
 
@@ -340,12 +342,12 @@ struct PadForces {
 
 impl PadForces {
     fn add(&mut self, f: [f64; 2]) {
-        for k in 0..2 {
-            self.sum[k] += f[k];
+        for (k, &fk) in f.iter().enumerate() {
+            self.sum[k] += fk;
             self.min[k] = if self.steps == 0 {
-                f[k]
+                fk
             } else {
-                self.min[k].min(f[k])
+                self.min[k].min(fk)
             };
         }
         self.steps += 1;
@@ -531,7 +533,7 @@ impl<'a> TrialRun<'a> {
         trace: &mut Option<&mut dyn FnMut(&StepSample)>,
     ) -> Result<(), Stopped> {
         let r = &self.plan.robust;
-        if r.tugs.is_empty() && !r.cut_short {
+        if r.tugs.is_empty() && r.not_done == 0 {
             return Ok(());
         }
         self.tugs.start = cylinder_in_tcp(&self.tw, self.arm);
@@ -542,14 +544,14 @@ impl<'a> TrialRun<'a> {
             // A runaway while tugging: the grasp did not survive, the hold's outcome stands.
             Err(Halt::Ended(_)) => self.tugs.lost = true,
         }
-        let planned = self.plan.robust.planned;
         let t = &self.tugs;
         self.cols.robust_slip_mm = Some(t.slip * 1000.0);
-        self.cols.robust_held = Some(!t.lost && !self.plan.robust.cut_short);
+        // Held means every planned tug ran and held: a tug the arm could not do is never held.
+        self.cols.robust_held = Some(!t.lost && self.plan.robust.not_done == 0);
         self.cols.robust_max_accel = Some(t.max_accel);
         self.cols.robust_creep_mm = Some(t.creep * 1000.0);
         self.cols.robust_accel_dev = Some(t.accel_dev);
-        self.cols.robust_not_done = Some((planned - self.plan.robust.tugs.len()) as u32);
+        self.cols.robust_not_done = Some(self.plan.robust.not_done as u32);
         Ok(())
     }
 
@@ -570,8 +572,15 @@ impl<'a> TrialRun<'a> {
         }
         if slip > r.slip_limit || (tug_ends && self.contacts() < 2) {
             self.tugs.lost = true;
-        } else if tug_ends {
-            self.tugs.max_accel = self.tugs.max_accel.max(r.tugs[tug].accel);
+        } else if tug_ends && !r.tugs[tug].after_not_done {
+            // An acceleration counts once every tug at it (all directions) has held.
+            let level_ends = r
+                .tugs
+                .get(tug + 1)
+                .is_none_or(|t| t.accel != r.tugs[tug].accel);
+            if level_ends {
+                self.tugs.max_accel = self.tugs.max_accel.max(r.tugs[tug].accel);
+            }
         }
         self.tugs.lost
     }

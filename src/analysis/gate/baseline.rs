@@ -896,6 +896,7 @@ mod tests {
             unstable_reasons: Default::default(),
             robust_tested: 0,
             robust_held: 0,
+            robust_partial: 0,
             overrides: e.overrides.clone(),
             threads: 2,
             wall_seconds: 1.0,
