@@ -104,6 +104,10 @@ fn a_success_is_a_cylinder_lifted_between_both_fingers() {
     }
 }
 
+/// At 5 N per pad: with the full 20 N, 7 of these 30 cylinders slide a few millimetres
+/// down the project Panda's fingers and wedge against their sloped inner boxes, held by the
+/// squeeze through tilted normals rather than by friction (at 10 N, 2 of them): a true
+/// effect of the finger shapes, which this test is not about.
 #[test]
 fn without_friction_almost_nothing_is_held() {
     let rows = run_dynamic(
@@ -114,6 +118,8 @@ fn without_friction_almost_nothing_is_held() {
             "physics.finger_friction=0.01",
             "--set",
             "cylinder.friction=0.01",
+            "--set",
+            "physics.grip_force=5",
         ],
     );
     let reached: Vec<&TrialRecord> = rows

@@ -88,12 +88,15 @@ fn low_friction_fails_two_hundred_paired_trials_and_unchanged_or_harmless_builds
     assert!(r.starts_with("PASS: no significant loss: 0 trial(s) went from success to failure and 0 the other way"), "{r}");
     assert!(r.contains("this gate catches a drop of ≥ "), "{r}");
 
-    // Finger friction 0.2 (the README's example): a regression, with the lost trials named.
-    let o = check(&b, &now, &["--set", "physics.finger_friction=0.2"]);
+    // The grip force cut to 2.2 N per pad (loses the heaviest few cylinders, about 4 points:
+    // with the force-true grip, finger friction down to 0.1 loses none of these 200, since
+    // 20 N at a combined μ of at least 0.5 holds every cylinder of the scene 5 times over): a
+    // regression, with the lost trials named.
+    let o = check(&b, &now, &["--set", "physics.grip_force=2.2"]);
     let r = stdout(&o);
     assert_eq!(o.status.code(), Some(1), "{r}{}", stderr(&o));
     assert!(r.starts_with("REGRESSION: "), "{r}");
-    assert!(r.contains("physics.finger_friction: 0.9 → 0.2"), "{r}");
+    assert!(r.contains("physics.grip_force: 20.0 → 2.2"), "{r}");
     let lost = lost_trials(&r);
     assert!(!lost.is_empty() && lost.len() <= 10, "{r}");
     let base_outcomes = entry.trial_outcomes().unwrap();
@@ -110,8 +113,8 @@ fn low_friction_fails_two_hundred_paired_trials_and_unchanged_or_harmless_builds
     let o = harness(&["replay", "--run", p(&now), "--trial", &lost[0].to_string()]);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
 
-    // Finger friction 0.1: a larger regression, failed as well.
-    let o = check(&b, &now, &["--set", "physics.finger_friction=0.1"]);
+    // 2 N: a larger regression (about 15 points), failed as well.
+    let o = check(&b, &now, &["--set", "physics.grip_force=2"]);
     assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
     assert!(stdout(&o).starts_with("REGRESSION: "), "{}", stdout(&o));
 
@@ -140,13 +143,9 @@ fn low_friction_fails_two_hundred_paired_trials_and_unchanged_or_harmless_builds
     let ran = design.looks.iter().position(|&n| n == early).unwrap() + 1;
     assert_eq!(looks.len(), ran, "one run folder per look: {looks:?}");
 
-    // Sequential, finger friction 0.1: fails, before the last look; the later looks a
-    // previous check left are removed.
-    let o = check(
-        &b,
-        &seq,
-        &["--sequential", "--set", "physics.finger_friction=0.1"],
-    );
+    // Sequential, grip force 2 N: fails, before the last look; the later looks a previous
+    // check left are removed.
+    let o = check(&b, &seq, &["--sequential", "--set", "physics.grip_force=2"]);
     let r = stdout(&o);
     assert_eq!(o.status.code(), Some(1), "{r}{}", stderr(&o));
     assert!(r.contains("sequential: look "), "{r}");
