@@ -33,6 +33,17 @@ fn run_dynamic(trials: &str, seed: &str, extra: &[&str]) -> Vec<TrialRecord> {
     read_rows(&out.join("trials.csv")).unwrap().0
 }
 
+/// The arm modes the sensitivity tests run in: the default kinematic arm and the dynamic
+/// (motor-driven multibody) arm kept as a setting (issue 20: both must pass).
+const ARMS: [&str; 2] = ["physics.arm=kinematic", "physics.arm=dynamic"];
+
+/// `run_dynamic` with the arm mode `arm` added to `extra`.
+fn run_arm(arm: &str, trials: &str, seed: &str, extra: &[&str]) -> Vec<TrialRecord> {
+    let mut args = vec!["--set", arm];
+    args.extend_from_slice(extra);
+    run_dynamic(trials, seed, &args)
+}
+
 fn count(rows: &[TrialRecord], outcome: &str) -> usize {
     rows.iter()
         .filter(|r| r.outcome.as_str() == outcome)
@@ -110,38 +121,41 @@ fn a_success_is_a_cylinder_lifted_between_both_fingers() {
 /// effect of the finger shapes, which this test is not about.
 #[test]
 fn without_friction_almost_nothing_is_held() {
-    let rows = run_dynamic(
-        "30",
-        "2",
-        &[
-            "--set",
-            "physics.finger_friction=0.01",
-            "--set",
-            "cylinder.friction=0.01",
-            "--set",
-            "physics.grip_force=5",
-        ],
-    );
-    let reached: Vec<&TrialRecord> = rows
-        .iter()
-        .filter(|r| r.dynamic.contacts_after_close.is_some())
-        .collect();
-    assert!(
-        reached.len() >= 10,
-        "fingers closed in {} trials",
-        reached.len()
-    );
-    assert!(
-        count(&rows, "success") <= 1,
-        "{} successes at friction 0.01",
-        count(&rows, "success")
-    );
-    let slip = count(&rows, "dropped") + count(&rows, "missed");
-    assert!(
-        slip as f64 >= 0.9 * reached.len() as f64,
-        "failures are missed/dropped: {slip} of {}",
-        reached.len()
-    );
+    for arm in ARMS {
+        let rows = run_arm(
+            arm,
+            "30",
+            "2",
+            &[
+                "--set",
+                "physics.finger_friction=0.01",
+                "--set",
+                "cylinder.friction=0.01",
+                "--set",
+                "physics.grip_force=5",
+            ],
+        );
+        let reached: Vec<&TrialRecord> = rows
+            .iter()
+            .filter(|r| r.dynamic.contacts_after_close.is_some())
+            .collect();
+        assert!(
+            reached.len() >= 10,
+            "fingers closed in {} trials",
+            reached.len()
+        );
+        assert!(
+            count(&rows, "success") <= 1,
+            "{} successes at friction 0.01",
+            count(&rows, "success")
+        );
+        let slip = count(&rows, "dropped") + count(&rows, "missed");
+        assert!(
+            slip as f64 >= 0.9 * reached.len() as f64,
+            "failures are missed/dropped: {slip} of {}",
+            reached.len()
+        );
+    }
 }
 
 #[test]
@@ -168,95 +182,100 @@ fn a_cylinder_out_of_reach_has_no_candidate() {
 
 #[test]
 fn a_cylinder_heavier_than_the_grip_can_hold_slips() {
-    // 20 N per finger, mu = 0.9: friction holds at most 2 * 0.9 * 20 = 36 N; 6 kg weighs 59 N.
-    let rows = run_dynamic(
-        "30",
-        "2",
-        &[
-            "--set",
-            "cylinder.mass.min=6.0",
-            "--set",
-            "cylinder.mass.max=6.0",
-        ],
-    );
-    let closed = rows
-        .iter()
-        .filter(|r| r.dynamic.contacts_after_close == Some(2))
-        .count();
-    assert!(closed >= 10, "closed on {closed}");
-    assert_eq!(count(&rows, "success"), 0);
-    assert!(
-        count(&rows, "dropped") as f64 >= 0.9 * closed as f64,
-        "dropped {} of {closed}",
-        count(&rows, "dropped")
-    );
+    for arm in ARMS {
+        // 20 N per finger, mu = 0.9: friction holds at most 2 * 0.9 * 20 = 36 N; 6 kg weighs 59 N.
+        let rows = run_arm(
+            arm,
+            "30",
+            "2",
+            &[
+                "--set",
+                "cylinder.mass.min=6.0",
+                "--set",
+                "cylinder.mass.max=6.0",
+            ],
+        );
+        let closed = rows
+            .iter()
+            .filter(|r| r.dynamic.contacts_after_close == Some(2))
+            .count();
+        assert!(closed >= 10, "closed on {closed}");
+        assert_eq!(count(&rows, "success"), 0);
+        assert!(
+            count(&rows, "dropped") as f64 >= 0.9 * closed as f64,
+            "dropped {} of {closed}",
+            count(&rows, "dropped")
+        );
+    }
 }
 
 #[test]
 fn a_cylinder_in_the_arms_path_is_knocked() {
-    let s = scene::load(&scene("default.toml"), &[]).unwrap();
-    let ctx = TrialContext::new(&s, Mode::Dynamic, 4).unwrap();
-    let arm = ctx.arm().expect("dynamic mode has physics");
-    let mut knocked = 0;
-    let mut tried = 0;
-    for k in 0..40 {
-        let mut rng = trial_rng(4, k);
-        let cyl = sample_cylinder(&ctx.scene.cylinder, &mut rng);
-        let sw = search(
-            &ctx.robot,
-            &ctx.scene.sweep_config(),
-            &cyl,
-            &mut rng,
-            Stop::NEVER,
-        )
-        .unwrap();
-        let Some(accepted) = &sw.accepted else {
-            continue;
-        };
-        if cyl.height < 0.12 {
-            continue;
+    for setting in ARMS {
+        let s = scene::load(&scene("default.toml"), &[setting.to_string()]).unwrap();
+        let ctx = TrialContext::new(&s, Mode::Dynamic, 4).unwrap();
+        let arm = ctx.arm().expect("dynamic mode has physics");
+        let mut knocked = 0;
+        let mut tried = 0;
+        for k in 0..40 {
+            let mut rng = trial_rng(4, k);
+            let cyl = sample_cylinder(&ctx.scene.cylinder, &mut rng);
+            let sw = search(
+                &ctx.robot,
+                &ctx.scene.sweep_config(),
+                &cyl,
+                &mut rng,
+                Stop::NEVER,
+            )
+            .unwrap();
+            let Some(accepted) = &sw.accepted else {
+                continue;
+            };
+            if cyl.height < 0.12 {
+                continue;
+            }
+            // Plan for the sampled cylinder, then put it 6 cm along the approach, towards the
+            // pre-grasp pose: right where the closed-in fingers and hand pass.
+            let plan = grasp_harness::sim::motion::plan(
+                &ctx.robot,
+                &ctx.scene.plan_config(),
+                accepted,
+                &cyl,
+                Stop::NEVER,
+            )
+            .unwrap();
+            let ee_z = accepted.candidate.rotation.matrix().column(2).into_owned();
+            let spec = Cylinder {
+                center: cyl.center - 0.06 * ee_z,
+                axis: cyl.axis,
+                radius: cyl.radius,
+                height: cyl.height,
+                mass: cyl.mass,
+                held: false,
+            };
+            let res = simulate(
+                arm,
+                &spec,
+                &ctx.scene.sim_config(),
+                &plan,
+                None,
+                Stop::NEVER,
+            )
+            .unwrap();
+            tried += 1;
+            if res.outcome == Outcome::Knocked {
+                knocked += 1;
+            }
+            if tried == 5 {
+                break;
+            }
         }
-        // Plan for the sampled cylinder, then put it 6 cm along the approach, towards the
-        // pre-grasp pose: right where the closed-in fingers and hand pass.
-        let plan = grasp_harness::sim::motion::plan(
-            &ctx.robot,
-            &ctx.scene.plan_config(),
-            accepted,
-            &cyl,
-            Stop::NEVER,
-        )
-        .unwrap();
-        let ee_z = accepted.candidate.rotation.matrix().column(2).into_owned();
-        let spec = Cylinder {
-            center: cyl.center - 0.06 * ee_z,
-            axis: cyl.axis,
-            radius: cyl.radius,
-            height: cyl.height,
-            mass: cyl.mass,
-            held: false,
-        };
-        let res = simulate(
-            arm,
-            &spec,
-            &ctx.scene.sim_config(),
-            &plan,
-            None,
-            Stop::NEVER,
-        )
-        .unwrap();
-        tried += 1;
-        if res.outcome == Outcome::Knocked {
-            knocked += 1;
-        }
-        if tried == 5 {
-            break;
-        }
+        assert!(tried >= 3, "only {tried} trials to test");
+        assert_eq!(
+            knocked, tried,
+            "{setting}: an obstacle in the path was knocked in {knocked}/{tried}"
+        );
     }
-    assert!(tried >= 3, "only {tried} trials to test");
-    assert_eq!(
-        knocked, tried,
-        "an obstacle in the path was knocked in {knocked}/{tried}"
-    );
 }
 
 /// A scene that is absurd on purpose: gravity of 1e8 m/s² drives the cylinder through the
@@ -265,17 +284,19 @@ fn a_cylinder_in_the_arms_path_is_knocked() {
 /// gains, grip forces and time steps, so gravity is the knob that really explodes.)
 #[test]
 fn exploding_trials_are_unstable_outcomes_not_a_crash() {
-    let rows = run_dynamic("12", "2", &["--set", "physics.gravity=1e8"]);
-    assert_eq!(rows.len(), 12, "the run completed");
-    let simulated: Vec<&TrialRecord> = rows
-        .iter()
-        .filter(|r| r.dynamic.sim_steps.is_some())
-        .collect();
-    assert!(!simulated.is_empty());
-    for r in simulated {
-        assert_eq!(r.outcome.as_str(), "unstable", "trial {}", r.trial);
-        let why = r.unstable_reason.as_deref().unwrap_or("");
-        assert!(why.contains("cylinder") && why.contains("speed"), "{why}");
+    for arm in ARMS {
+        let rows = run_arm(arm, "12", "2", &["--set", "physics.gravity=1e8"]);
+        assert_eq!(rows.len(), 12, "the run completed");
+        let simulated: Vec<&TrialRecord> = rows
+            .iter()
+            .filter(|r| r.dynamic.sim_steps.is_some())
+            .collect();
+        assert!(!simulated.is_empty());
+        for r in simulated {
+            assert_eq!(r.outcome.as_str(), "unstable", "trial {}", r.trial);
+            let why = r.unstable_reason.as_deref().unwrap_or("");
+            assert!(why.contains("cylinder") && why.contains("speed"), "{why}");
+        }
     }
 }
 
@@ -283,19 +304,21 @@ fn exploding_trials_are_unstable_outcomes_not_a_crash() {
 /// the bound is checked every step, and the run goes on.
 #[test]
 fn runaway_bound_is_enforced_every_step() {
-    let rows = run_dynamic("6", "2", &["--set", "physics.max_body_speed=0.01"]);
-    let simulated: Vec<&TrialRecord> = rows
-        .iter()
-        .filter(|r| r.dynamic.sim_steps.is_some())
-        .collect();
-    assert!(!simulated.is_empty());
-    for r in simulated {
-        assert_eq!(r.outcome.as_str(), "unstable");
-        assert!(r.unstable_reason.as_deref().unwrap_or("").contains("speed"));
-        assert!(
-            r.dynamic.sim_steps.unwrap() < 360,
-            "stopped in the pre-grasp move"
-        );
+    for arm in ARMS {
+        let rows = run_arm(arm, "6", "2", &["--set", "physics.max_body_speed=0.01"]);
+        let simulated: Vec<&TrialRecord> = rows
+            .iter()
+            .filter(|r| r.dynamic.sim_steps.is_some())
+            .collect();
+        assert!(!simulated.is_empty());
+        for r in simulated {
+            assert_eq!(r.outcome.as_str(), "unstable");
+            assert!(r.unstable_reason.as_deref().unwrap_or("").contains("speed"));
+            assert!(
+                r.dynamic.sim_steps.unwrap() < 360,
+                "stopped in the pre-grasp move"
+            );
+        }
     }
 }
 
