@@ -262,25 +262,29 @@ pub fn plan(
     } = *cfg;
     let AcceptedGrasp {
         candidate: cand,
-        pre,
+        grasp,
         ..
     } = accepted;
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
     let ik = &path_ik(ik);
-    // The approach ends on its own solution at the grasp pose, and the lift starts there:
-    // the candidate's grasp solution, solved from the pre-grasp in one jump, may lie on
-    // another branch of a redundant arm than the path's continuation (a kinematic arm would
-    // make that jump in one step; motors lag it out).
-    let approach = Line {
-        from: &pre_tcp,
-        to: &grasp_tcp,
-        q_from: &pre.q,
+    // The approach is solved backwards, from the candidate's grasp solution (the one its
+    // clearance was checked at, where the fingers close) out to the pre-grasp pose, and run
+    // forwards; the pre-grasp move aims at its first waypoint. Solved forwards from the
+    // pre-grasp solution, the line may stay on another branch of a redundant arm than the
+    // grasp solution and end against joint limits, from which the lift cannot be solved
+    // (5 of 1000 default trials ended with the arm parked at the grasp; joining the grasp
+    // solution in the last step instead swung the arm through the cylinder).
+    let back = Line {
+        from: &grasp_tcp,
+        to: &pre_tcp,
+        q_from: &grasp.q,
         q_to: None,
     };
     let n = motion.waypoints_over(motion.approach, dt);
-    let approach = line_waypoints(robot, n, ik, approach, stop)?;
-    let grasped = approach.last().expect("a waypoint");
+    let mut approach = line_waypoints(robot, n, ik, back, stop)?;
+    approach.reverse();
+    let grasped = &grasp.q;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
     let lift = Line {
         from: &grasp_tcp,
@@ -311,7 +315,7 @@ pub fn plan(
         home: robot.home.clone(),
         gripper_open: robot.gripper.open,
         gripper_closed: robot.gripper.closed,
-        pregrasp: pre.q.clone(),
+        pregrasp: approach[0].clone(),
         approach,
         lift,
         pregrasp_tcp: pre_tcp,
