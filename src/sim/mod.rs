@@ -5,6 +5,7 @@
 pub mod arm;
 pub mod contact;
 pub mod controller;
+pub mod evidence;
 pub mod free_space;
 pub mod motion;
 pub mod robust;

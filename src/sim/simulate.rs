@@ -10,6 +10,7 @@ use crate::outcome::Outcome;
 use crate::sim::arm::{GapRule, PreparedArm};
 use crate::sim::contact;
 use crate::sim::controller::{self, Controller, JointRef, Phase};
+use crate::sim::evidence::{Evidence, Touch, Watched};
 use crate::sim::free_space::{self, FreeSpace};
 use crate::sim::motion::{MotionConfig, MotionPlan};
 use crate::sim::settings::PhysicsSettings;
@@ -101,6 +102,8 @@ pub struct DynamicResult {
     pub unstable_reason: Option<String>,
     /// The measured columns.
     pub columns: DynamicColumns,
+    /// What the culprit of the outcome is named from.
+    pub evidence: Evidence,
 }
 
 /// One simulated step, for traces and replays.
@@ -298,6 +301,7 @@ pub fn simulate(
                 sim_steps: Some(0),
                 ..DynamicColumns::default()
             },
+            evidence: Evidence::default(),
         });
     }
     let mut run = TrialRun::new(arm, cyl, spec, dur, plan, thr, stop);
@@ -307,6 +311,7 @@ pub fn simulate(
         outcome,
         unstable_reason,
         columns: run.cols,
+        evidence: run.ev,
     })
 }
 
@@ -355,6 +360,8 @@ struct TrialRun<'a> {
     /// Steps simulated so far.
     step: u64,
     cols: DynamicColumns,
+    /// What the culprit is named from.
+    ev: Evidence,
     /// The robustness tugs' bookkeeping.
     tugs: TugTrack,
     /// Checked every step.
@@ -398,6 +405,7 @@ impl<'a> TrialRun<'a> {
             recheck_at: 0,
             step: 0,
             cols: DynamicColumns::default(),
+            ev: Evidence::default(),
             tugs: TugTrack::default(),
             stop,
         }
@@ -412,9 +420,13 @@ impl<'a> TrialRun<'a> {
         for &phase in phases {
             match self.run_phase(phase, trace) {
                 Ok(()) => {}
-                Err(Halt::Ended(end)) => return Ok(end),
+                Err(Halt::Ended(end)) => {
+                    self.ev.decided_step = self.step;
+                    return Ok(end);
+                }
                 Err(Halt::Stopped) => return Err(Stopped),
             }
+            self.ev.decided_step = self.step;
             if let Some(outcome) = self.judge(phase) {
                 if outcome == Outcome::Success && phase == Phase::Hold {
                     self.robustness(trace)?;
@@ -478,6 +490,7 @@ impl<'a> TrialRun<'a> {
             }
             let m = self.step_length(phase, k, n);
             self.advance(phase, k, m);
+            self.observe(phase);
             if let Some(why) = self.runaway() {
                 let why = format!("step {} ({}): {why}", self.step, phase.name());
                 return Err(Halt::Ended((Outcome::Unstable, Some(why))));
@@ -629,6 +642,40 @@ impl<'a> TrialRun<'a> {
         knocked
     }
 
+    /// Records the evidence of this step: the first arm touch of the cylinder before the
+    /// lift, and each pad's last touch during lift and hold.
+    fn observe(&mut self, phase: Phase) {
+        let w = Watched {
+            cylinder: self.tw.cylinder_collider,
+            arm_bodies: &self.tw.arm.bodies,
+            pads: &self.tw.arm.pad_colliders,
+            distance: self.thr.contact_distance,
+        };
+        match phase {
+            Phase::Pregrasp | Phase::Approach | Phase::Close => {
+                if self.ev.first_touch.is_none() && w.arm_touches(&self.tw.world) {
+                    read_state(&self.tw, self.arm, &mut self.st);
+                    self.ev.first_touch = Some(Touch {
+                        step: self.step,
+                        phase: phase.name(),
+                        q: self.st.q.clone(),
+                        fingers: self.st.fingers,
+                        cylinder: self.st.cylinder,
+                    });
+                }
+            }
+            Phase::Lift | Phase::Hold => {
+                for k in 0..2 {
+                    if w.pad_touches(&self.tw.world, k) {
+                        self.ev.pad_last_touch[k] = Some(self.step);
+                        self.ev.pad_last_phase[k] = phase.name();
+                    }
+                }
+            }
+            Phase::Robust => {}
+        }
+    }
+
     /// Fingers touching the cylinder within the contact distance.
     fn contacts(&self) -> u8 {
         contact::fingers_in_contact(
@@ -671,6 +718,12 @@ impl<'a> TrialRun<'a> {
             Phase::Close => {
                 let n = self.contacts();
                 self.cols.contacts_after_close = Some(n);
+                let pads = &self.tw.arm.pad_colliders;
+                let cyl = self.tw.cylinder_collider;
+                self.ev.pad_distances = Some([0, 1].map(|k| {
+                    contact::finger_distance(&self.tw.world, &pads[k], cyl, f64::INFINITY)
+                        .unwrap_or(f64::INFINITY)
+                }));
                 if n < 2 {
                     Some(Outcome::Missed)
                 } else if self.cyl.held {
@@ -690,6 +743,8 @@ impl<'a> TrialRun<'a> {
         let goal = &self.plan.pregrasp_tcp;
         let e = (self.st.tcp.translation.vector - goal.translation.vector).norm();
         let a = rot_angle_deg(&self.st.tcp.rotation, &goal.rotation);
+        let lags = self.st.q.iter().zip(&self.plan.pregrasp).map(|(q, r)| (q - r).abs());
+        self.ev.lag = lags.enumerate().max_by(|a, b| a.1.total_cmp(&b.1));
         self.cols.reach_err = Some(e);
         self.cols.reach_rot_err = Some(a);
         (!(e <= self.thr.reach_pos && a <= self.thr.reach_rot_deg)).then_some(Outcome::Unreached)
