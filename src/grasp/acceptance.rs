@@ -106,12 +106,43 @@ impl Obstacles {
     }
 }
 
-/// Whether two shapes are closer than `margin`. Uses `query::distance` (GJK): parry 0.31's
-/// `query::contact` with a prediction can return a contact whose distance exceeds the
-/// prediction (a capsule against a cylinder: 9.7 mm reported at an 8.2 mm gap, 5 mm asked).
-/// An unsupported pair is treated as a collision: never accept what cannot be checked.
-fn near(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, margin: f32) -> bool {
-    query::distance(p1, s1.as_ref(), p2, s2.as_ref()).map_or(true, |d| d.distance < margin)
+/// The distance between two shapes if they are closer than `margin`. Uses
+/// `query::distance` (GJK): parry 0.31's `query::contact` with a prediction can return a
+/// contact whose distance exceeds the prediction (a capsule against a cylinder: 9.7 mm
+/// reported at an 8.2 mm gap, 5 mm asked). An unsupported pair counts as touching (distance
+/// 0): never accept what cannot be checked.
+fn near(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, margin: f32) -> Option<f32> {
+    match query::distance(p1, s1.as_ref(), p2, s2.as_ref()) {
+        Ok(d) => (d.distance < margin).then_some(d.distance),
+        Err(_) => Some(0.0),
+    }
+}
+
+/// The smaller of two optional distances tagged with what they measure (the first on ties).
+fn closer<T>(a: Option<(T, f32)>, b: Option<(T, f32)>) -> Option<(T, f32)> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(if y.1 < x.1 { y } else { x }),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
+/// What a rejected candidate ran into: the link, pair or joint to blame, or the IK residual.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Culprit {
+    /// IK did not converge: the best position (m) and rotation (rad) residuals.
+    Residual {
+        /// Position residual, m.
+        pos: f64,
+        /// Rotation residual, rad.
+        rot: f64,
+    },
+    /// The arm joint farthest outside its limits (`None`: no joint is, the solve stalled).
+    Joint(Option<usize>),
+    /// The link (model index) closest to the table or the cylinder, within the margin.
+    Link(usize),
+    /// The closest pair of links (model indices, in pair order) within the margin.
+    Pair(usize, usize),
 }
 
 /// Which links move relative to the base (their path to the root has a driven joint).
@@ -122,6 +153,31 @@ pub fn moving_links(robot: &RobotModel) -> Vec<bool> {
         moving[i] = l.drive != Drive::None || l.parent.is_some_and(|p| moving[p]);
     }
     moving
+}
+
+/// The link (model index) closest to a cylinder of `radius` and `height` at `pose` (Y-up,
+/// Rapier's and parry's convention) with the arm at `q` and the gripper drive at `finger`,
+/// and its distance (m); `None` for a robot without shapes.
+pub fn nearest_link(
+    robot: &RobotModel,
+    q: &[f64],
+    finger: f64,
+    pose: &Isometry3<f64>,
+    radius: f64,
+    height: f64,
+) -> Option<(usize, f64)> {
+    let cyl = SharedShape::cylinder((height / 2.0) as f32, radius as f32);
+    let cyl_pose = to_pose(pose);
+    let mut best: Option<(usize, f32)> = None;
+    for (i, (p, l)) in robot.link_poses(q, finger).iter().zip(&robot.links).enumerate() {
+        let lp = to_pose(p);
+        for (local, s) in &l.shapes {
+            let d = query::distance(&(lp * *local), s.as_ref(), &cyl_pose, cyl.as_ref())
+                .map_or(0.0, |d| d.distance);
+            best = closer(best, Some((i, d)));
+        }
+    }
+    best.map(|(i, d)| (i, d as f64))
 }
 
 /// Clearance checks of one configuration, in the order table → cylinder → self.
@@ -143,11 +199,12 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// The first failed check at arm configuration `q` with fingers at `finger`, if any.
+    /// The first failed check at arm configuration `q` with fingers at `finger`, if any,
+    /// with the link or pair closest to the obstacle (of those within the margin).
     ///
     /// Every shape's world AABB, loosened by half the margin, prefilters the exact GJK
     /// distance: two loosened boxes that do not overlap are more than the margin apart.
-    pub fn check(&self, q: &[f64], finger: f64, obs: &Obstacles) -> Option<Rejection> {
+    pub fn check(&self, q: &[f64], finger: f64, obs: &Obstacles) -> Option<(Rejection, Culprit)> {
         let half = self.margin / 2.0;
         let links = &self.robot.links;
         let mut shapes: Vec<Vec<(Pose, Aabb)>> = Vec::with_capacity(links.len());
@@ -170,43 +227,54 @@ impl<'a> Checker<'a> {
         let (table_pose, table_box) = obstacle(&obs.table_pose, &obs.table);
         let (cyl_pose, cyl_box) = obstacle(&obs.cylinder_pose, &obs.cylinder);
         let hits = |i: usize, pose: &Pose, bx: &Aabb, shape: &SharedShape| {
-            link_boxes[i].is_some_and(|lb| lb.intersects(bx))
-                && links[i]
-                    .shapes
-                    .iter()
-                    .zip(&shapes[i])
-                    .any(|((_, s), (p, b))| {
-                        b.intersects(bx) && near(p, s, pose, shape, self.margin)
-                    })
+            if !link_boxes[i].is_some_and(|lb| lb.intersects(bx)) {
+                return None;
+            }
+            let d = links[i]
+                .shapes
+                .iter()
+                .zip(&shapes[i])
+                .filter(|(_, (_, b))| b.intersects(bx))
+                .filter_map(|((_, s), (p, _))| near(p, s, pose, shape, self.margin))
+                .reduce(f32::min)?;
+            Some((i, d))
         };
-        if (0..links.len()).any(|i| self.moving[i] && hits(i, &table_pose, &table_box, &obs.table))
-        {
-            return Some(Rejection::Table);
+        let closest = |pose: &Pose, bx: &Aabb, shape: &SharedShape, moving_only: bool| {
+            (0..links.len())
+                .filter(|&i| !moving_only || self.moving[i])
+                .map(|i| hits(i, pose, bx, shape))
+                .fold(None, closer)
+        };
+        if let Some((i, _)) = closest(&table_pose, &table_box, &obs.table, true) {
+            return Some((Rejection::Table, Culprit::Link(i)));
         }
-        if (0..links.len()).any(|i| hits(i, &cyl_pose, &cyl_box, &obs.cylinder)) {
-            return Some(Rejection::Cylinder);
+        if let Some((i, _)) = closest(&cyl_pose, &cyl_box, &obs.cylinder, false) {
+            return Some((Rejection::Cylinder, Culprit::Link(i)));
         }
-        if self.self_collision {
-            for &(a, b) in &self.robot.self_pairs {
-                let (Some(ba), Some(bb)) = (link_boxes[a], link_boxes[b]) else {
-                    continue;
-                };
-                if !ba.intersects(&bb) {
+        if !self.self_collision {
+            return None;
+        }
+        let pair = |&(a, b): &(usize, usize)| {
+            let (ba, bb) = (link_boxes[a]?, link_boxes[b]?);
+            if !ba.intersects(&bb) {
+                return None;
+            }
+            let mut best = None;
+            for ((_, sa), (pa, xa)) in links[a].shapes.iter().zip(&shapes[a]) {
+                if !xa.intersects(&bb) {
                     continue;
                 }
-                for ((_, sa), (pa, xa)) in links[a].shapes.iter().zip(&shapes[a]) {
-                    if !xa.intersects(&bb) {
-                        continue;
-                    }
-                    for ((_, sb), (pb, xb)) in links[b].shapes.iter().zip(&shapes[b]) {
-                        if xa.intersects(xb) && near(pa, sa, pb, sb, self.margin) {
-                            return Some(Rejection::SelfCollision);
-                        }
+                for ((_, sb), (pb, xb)) in links[b].shapes.iter().zip(&shapes[b]) {
+                    if xa.intersects(xb) {
+                        let d = near(pa, sa, pb, sb, self.margin).map(|d| ((a, b), d));
+                        best = closer(best, d);
                     }
                 }
             }
-        }
-        None
+            best
+        };
+        let worst = self.robot.self_pairs.iter().map(pair).fold(None, closer);
+        worst.map(|((a, b), _)| (Rejection::SelfCollision, Culprit::Pair(a, b)))
     }
 }
 
@@ -228,7 +296,7 @@ mod tests {
             .unwrap()
             .distance;
         assert!((d - 0.007).abs() < 2e-4, "distance {d}");
-        assert!(!near(&pad_pose, &pad, &cyl_pose, &cyl, 0.005));
-        assert!(near(&pad_pose, &pad, &cyl_pose, &cyl, 0.010));
+        assert!(near(&pad_pose, &pad, &cyl_pose, &cyl, 0.005).is_none());
+        assert!(near(&pad_pose, &pad, &cyl_pose, &cyl, 0.010).is_some());
     }
 }

@@ -3,10 +3,10 @@
 
 use nalgebra::Isometry3;
 
-use crate::grasp::acceptance::{AcceptanceConfig, Checker, Obstacles, Rejection};
+use crate::grasp::acceptance::{AcceptanceConfig, Checker, Culprit, Obstacles, Rejection};
 use crate::grasp::sampling::{Cylinder, TableConfig, TrialRng};
 use crate::grasp::seed::{self, GraspCandidate, SweepParams};
-use crate::robot::ik::{self, IkFailureKind, IkParams, IkSolution};
+use crate::robot::ik::{self, IkFailure, IkFailureKind, IkParams, IkSolution};
 use crate::robot::model::RobotModel;
 use crate::stop::{Stop, Stopped};
 
@@ -32,14 +32,38 @@ pub struct SweepResult {
     pub tried: u32,
     /// Rejections by reason, in [`Rejection::ALL`] order.
     pub rejections: [u32; 5],
-    /// Each rejected candidate's index and reason (for replay).
-    pub log: Vec<(usize, Rejection)>,
+    /// Each rejected candidate, in sweep order (for replay, clips and the culprit columns).
+    pub log: Vec<RejectedCandidate>,
 }
 
-fn reject_of(kind: IkFailureKind) -> Rejection {
-    match kind {
-        IkFailureKind::NotConverged => Rejection::Ik,
-        IkFailureKind::Limits => Rejection::Limits,
+/// One rejected candidate: why, what it ran into, and the arm where it did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RejectedCandidate {
+    /// Candidate index (0 primary, then angles, then radii).
+    pub index: usize,
+    /// The failed check.
+    pub reason: Rejection,
+    /// The link, pair or joint to blame, or the IK residual.
+    pub culprit: Culprit,
+    /// The failure was at the grasp pose (else at the pre-grasp pose).
+    pub at_grasp: bool,
+    /// The arm configuration that failed (for IK failures the best attempt, for limits the
+    /// solution outside them).
+    pub q: Vec<f64>,
+}
+
+/// Why an IK failure rejects a candidate, and the configuration to show for it.
+fn ik_rejection(f: IkFailure) -> (Rejection, Culprit, Vec<f64>) {
+    match f.kind {
+        IkFailureKind::NotConverged => (
+            Rejection::Ik,
+            Culprit::Residual {
+                pos: f.pos_err,
+                rot: f.rot_err,
+            },
+            f.q,
+        ),
+        IkFailureKind::Limits => (Rejection::Limits, Culprit::Joint(f.outside), f.q),
     }
 }
 
@@ -70,15 +94,25 @@ pub fn sweep(
         let pre_target = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
         let grasp_target = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
         let verdict = (|| {
+            let index = cand.index;
+            let reject = |at_grasp, (reason, culprit, q): (Rejection, Culprit, Vec<f64>)| {
+                RejectedCandidate {
+                    index,
+                    reason,
+                    culprit,
+                    at_grasp,
+                    q,
+                }
+            };
             let pre = ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng, stop)
-                .map_err(|f| reject_of(f.kind))?;
-            if let Some(r) = checker.check(&pre.q, open, &obs) {
-                return Err(r);
+                .map_err(|f| reject(false, ik_rejection(f)))?;
+            if let Some((r, c)) = checker.check(&pre.q, open, &obs) {
+                return Err(reject(false, (r, c, pre.q)));
             }
             let grasp = ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng, stop)
-                .map_err(|f| reject_of(f.kind))?;
-            if let Some(r) = checker.check(&grasp.q, open, &obs) {
-                return Err(r);
+                .map_err(|f| reject(true, ik_rejection(f)))?;
+            if let Some((r, c)) = checker.check(&grasp.q, open, &obs) {
+                return Err(reject(true, (r, c, grasp.q)));
             }
             Ok((pre, grasp))
         })();
@@ -89,10 +123,10 @@ pub fn sweep(
                 out.accepted = Some((cand, pre, grasp));
                 return Ok(out);
             }
-            Err(r) => {
-                let i = Rejection::ALL.iter().position(|x| *x == r).expect("listed");
-                out.rejections[i] += 1;
-                out.log.push((cand.index, r));
+            Err(rejected) => {
+                let i = Rejection::ALL.iter().position(|x| *x == rejected.reason);
+                out.rejections[i.expect("listed")] += 1;
+                out.log.push(rejected);
             }
         }
     }

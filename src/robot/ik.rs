@@ -106,6 +106,22 @@ pub struct IkFailure {
     pub pos_err: f64,
     /// Best rotation residual, radians.
     pub rot_err: f64,
+    /// The configuration of the best attempt; for [`IkFailureKind::Limits`] the solution
+    /// found without the limits (outside them).
+    pub q: Vec<f64>,
+    /// For [`IkFailureKind::Limits`]: the arm joint farthest outside its limits in `q`.
+    pub outside: Option<usize>,
+}
+
+/// The arm joint of `q` farthest outside its limits, if any is outside.
+pub fn farthest_outside(robot: &RobotModel, q: &[f64]) -> Option<usize> {
+    q.iter()
+        .zip(&robot.arm_limits)
+        .map(|(v, l)| (l.lower - v).max(v - l.upper))
+        .enumerate()
+        .filter(|(_, e)| *e > 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }
 
 /// Position and rotation residuals of `q` against `target`.
@@ -255,6 +271,7 @@ pub fn solve<R: Rng>(
 ) -> Result<IkSolution, IkFailure> {
     let mut iterations = 0;
     let mut best = (f64::INFINITY, f64::INFINITY);
+    let mut best_q = seed.to_vec();
     for k in 0..=params.restarts {
         let start = if k == 0 {
             seed.to_vec()
@@ -273,6 +290,7 @@ pub fn solve<R: Rng>(
         }
         if a.pos_err + a.rot_err < best.0 + best.1 {
             best = (a.pos_err, a.rot_err);
+            best_q = a.q;
         }
         if stop.requested() {
             break;
@@ -281,16 +299,23 @@ pub fn solve<R: Rng>(
     // Diagnose: would it converge without the limits? (One attempt from the seed.)
     let free = attempt(robot, target, seed, params, false, stop);
     iterations += free.iterations;
-    let kind = if free.pos_err <= params.pos_tol && free.rot_err <= params.rot_tol {
-        IkFailureKind::Limits
-    } else {
-        IkFailureKind::NotConverged
-    };
+    if free.pos_err <= params.pos_tol && free.rot_err <= params.rot_tol {
+        return Err(IkFailure {
+            kind: IkFailureKind::Limits,
+            iterations,
+            pos_err: best.0,
+            rot_err: best.1,
+            outside: farthest_outside(robot, &free.q),
+            q: free.q,
+        });
+    }
     Err(IkFailure {
-        kind,
+        kind: IkFailureKind::NotConverged,
         iterations,
         pos_err: best.0,
         rot_err: best.1,
+        q: best_q,
+        outside: None,
     })
 }
 
@@ -317,6 +342,8 @@ pub fn solve_warm(
             iterations: a.iterations,
             pos_err: a.pos_err,
             rot_err: a.rot_err,
+            q: a.q,
+            outside: None,
         })
     }
 }
