@@ -1,8 +1,9 @@
-//! Trials and runs: the CSV record, one trial end to end, the parallel runner with its
+//! Trials and runs: the CSV record and the culprit of its outcome, one trial end to end, the parallel runner with its
 //! ordered output, summaries, shards and replay, and what keeps a run folder's data whole:
 //! its lock, the digest of its rows, their verification and the digests of its inputs.
 
 pub mod csv;
+pub mod culprit;
 pub mod files;
 pub mod finished;
 pub mod inputs;

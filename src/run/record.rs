@@ -90,6 +90,14 @@ pub struct TrialRecord {
     pub dynamic: DynamicColumns,
     /// Why a trial was `unstable` (empty otherwise).
     pub unstable_reason: Option<String>,
+    /// What the outcome's failure ran into, `reason: subject` first (see
+    /// [`crate::run::culprit`]); empty for successes and unstable trials.
+    pub culprit: Option<String>,
+    /// The step (of `dt`) of the culprit's event in a dynamic trial.
+    pub culprit_step: Option<u64>,
+    /// The sweep's rejections by culprit: `N reason: subject` entries joined by `; `, in
+    /// order of first appearance; empty when no candidate was rejected.
+    pub rejected_by: Option<String>,
 }
 
 /// The record fields known after the sweep (outcome `no_candidate`, no dynamic columns).
@@ -134,6 +142,9 @@ pub fn base_record(seed: u64, trial: u64, cyl: &Cylinder, sw: &SweepResult) -> T
         outcome: Outcome::NoCandidate,
         dynamic: DynamicColumns::default(),
         unstable_reason: None,
+        culprit: None,
+        culprit_step: None,
+        rejected_by: None,
     }
 }
 
@@ -234,6 +245,9 @@ columns! {
     robust_slip_mm => dynamic.robust_slip_mm,
     robust_held => dynamic.robust_held,
     robust_max_accel => dynamic.robust_max_accel,
+    culprit => culprit,
+    culprit_step => culprit_step,
+    rejected_by => rejected_by,
 }
 
 // Columns seen while reading a row are tracked in a u64.
@@ -269,6 +283,9 @@ fn blank() -> TrialRecord {
         outcome: Outcome::NoCandidate,
         dynamic: DynamicColumns::default(),
         unstable_reason: None,
+        culprit: None,
+        culprit_step: None,
+        rejected_by: None,
     }
 }
 
@@ -341,8 +358,8 @@ mod tests {
     use super::*;
 
     /// The header of `trials.csv`: the columns before the dynamic ones moved into
-    /// [`DynamicColumns`], in the same order, then the robustness columns.
-    const HEADER: &str = "trial,seed,cyl_x,cyl_y,cyl_z,axis_x,axis_y,axis_z,radius,height,mass,candidate,candidate_kind,theta,standoff,candidates_tried,reject_ik,reject_limits,reject_table,reject_cylinder,reject_self,ik_iterations,ik_pos_err,ik_rot_err,reach_err,cyl_shift_before_close,cyl_tilt_before_close,contacts_after_close,contacts_after_hold,lift_dz,outcome,sim_steps,reach_rot_err,finger_gap_after_hold,unstable_reason,robust_slip_mm,robust_held,robust_max_accel\n";
+    /// [`DynamicColumns`], in the same order, then the robustness and the culprit columns.
+    const HEADER: &str = "trial,seed,cyl_x,cyl_y,cyl_z,axis_x,axis_y,axis_z,radius,height,mass,candidate,candidate_kind,theta,standoff,candidates_tried,reject_ik,reject_limits,reject_table,reject_cylinder,reject_self,ik_iterations,ik_pos_err,ik_rot_err,reach_err,cyl_shift_before_close,cyl_tilt_before_close,contacts_after_close,contacts_after_hold,lift_dz,outcome,sim_steps,reach_rot_err,finger_gap_after_hold,unstable_reason,robust_slip_mm,robust_held,robust_max_accel,culprit,culprit_step,rejected_by\n";
 
     fn simulated() -> TrialRecord {
         let mut r = blank();
@@ -370,6 +387,9 @@ mod tests {
             robust_max_accel: Some(10.0),
         };
         r.unstable_reason = Some("step 3 (close): cylinder: speed 21.000 m/s > 20, \"x\"".into());
+        r.culprit = Some("self: panda_link0\u{2013}panda_hand".into());
+        r.culprit_step = Some(417);
+        r.rejected_by = Some("2 self: panda_link0\u{2013}panda_hand; 1 ik: residual".into());
         r
     }
 

@@ -8,7 +8,9 @@ use std::path::Path;
 
 use crate::error::{HarnessError, Result};
 use crate::grasp::sweep::SweepResult;
+use crate::robot::model::RobotModel;
 use crate::run::csv::{csv_rows, read_rows};
+use crate::run::culprit::describe_rejections;
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::inputs::check_inputs;
 use crate::run::record::TrialRecord;
@@ -65,7 +67,7 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
     let reproduced =
         csv_rows(std::slice::from_ref(&detail.record)) == csv_rows(std::slice::from_ref(&recorded));
 
-    let mut t = account(dir, k, &settings, &detail);
+    let mut t = account(dir, k, &settings, &ctx.robot, &detail);
     let _ = writeln!(t, "{}", verdict(reproduced, &recorded));
     if let Some(path) = trajectory {
         write_trajectory(path, &samples)?;
@@ -118,7 +120,13 @@ fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<
 
 /// The phase-by-phase account of a replayed trial: what was sampled, the candidate sweep,
 /// the dynamic phases (dynamic mode) and the outcome, one line each.
-fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> String {
+fn account(
+    dir: &Path,
+    k: u64,
+    settings: &RunSettings,
+    robot: &RobotModel,
+    detail: &TrialDetail,
+) -> String {
     let mut t = String::new();
     let c = &detail.cylinder;
     let _ = writeln!(
@@ -135,7 +143,7 @@ fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> 
         c.center.x, c.center.y, c.center.z, c.axis.x, c.axis.y, c.axis.z, c.radius, c.height, c.mass,
         if c.held { ", held in place" } else { "" }
     );
-    describe_sweep(&mut t, &detail.sweep);
+    describe_sweep(&mut t, robot, &detail.sweep);
     let r = &detail.record;
     if detail.dynamic.is_some() {
         describe_dynamics(&mut t, r);
@@ -149,16 +157,18 @@ fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> 
             .map(|w| format!(" ({w})"))
             .unwrap_or_default()
     );
+    if let Some(c) = &r.culprit {
+        let step = r.culprit_step.map_or(String::new(), |s| format!(" (step {s})"));
+        let _ = writeln!(t, "culprit: {c}{step}");
+    }
     t
 }
 
-/// The candidate sweep: each rejected candidate with its reason, then the accepted one and
-/// its IK solutions.
-fn describe_sweep(t: &mut String, sweep: &SweepResult) {
+/// The candidate sweep: each rejected candidate with its reason and culprit, then the
+/// accepted one and its IK solutions.
+fn describe_sweep(t: &mut String, robot: &RobotModel, sweep: &SweepResult) {
     let _ = writeln!(t, "candidate sweep ({} tried):", sweep.tried);
-    for (i, reason) in &sweep.log {
-        let _ = writeln!(t, "  candidate {i:>2}: rejected ({})", reason.as_str());
-    }
+    t.push_str(&describe_rejections(robot, sweep));
     match &sweep.accepted {
         Some((cand, pre, grasp)) => {
             let _ = writeln!(

@@ -424,6 +424,8 @@ fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
         unstable_reasons: Default::default(),
         robust_tested: 0,
         robust_held: 0,
+        culprits: Default::default(),
+        rejection_culprits: Default::default(),
         overrides: cfg.scene.overrides.clone(),
         threads: cfg.threads,
         wall_seconds: 0.0,

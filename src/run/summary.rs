@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::grasp::acceptance::Rejection;
 use crate::outcome::Outcome;
+use crate::run::culprit;
 use crate::run::record::TrialRecord;
 
 /// The harness version recorded in every output file.
@@ -75,6 +76,12 @@ pub struct Tally {
     /// ... and still held after every tug: the robust successes.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub robust_held: u64,
+    /// Failed trials by the two words that name their culprit (`table: panda_hand`).
+    #[serde(default)]
+    pub culprits: BTreeMap<String, u64>,
+    /// Rejected candidates by culprit (from the `rejected_by` column).
+    #[serde(default)]
+    pub rejection_culprits: BTreeMap<String, u64>,
 }
 
 fn is_zero(n: &u64) -> bool {
@@ -125,6 +132,12 @@ impl Tally {
                 .entry(unstable_category(reason).to_string())
                 .or_default() += 1;
         }
+        if let Some(c) = &r.culprit {
+            *self.culprits.entry(culprit::key(c)).or_default() += 1;
+        }
+        for (k, n) in r.rejected_by.iter().flat_map(|c| culprit::parse_rejected_by(c)) {
+            *self.rejection_culprits.entry(k.to_string()).or_default() += n;
+        }
     }
 
     /// Adds another tally (shard merge).
@@ -139,8 +152,14 @@ impl Tally {
         for (k, v) in &other.rejections {
             *self.rejections.entry(k.clone()).or_default() += v;
         }
-        for (k, v) in &other.unstable_reasons {
-            *self.unstable_reasons.entry(k.clone()).or_default() += v;
+        for (mine, theirs) in [
+            (&mut self.unstable_reasons, &other.unstable_reasons),
+            (&mut self.culprits, &other.culprits),
+            (&mut self.rejection_culprits, &other.rejection_culprits),
+        ] {
+            for (k, v) in theirs {
+                *mine.entry(k.clone()).or_default() += v;
+            }
         }
         self.robust_tested += other.robust_tested;
         self.robust_held += other.robust_held;
@@ -193,6 +212,12 @@ pub struct Summary {
     /// Tugged successes still held after every tug: the robust successes.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub robust_held: u64,
+    /// Failed trials by culprit (the first two words of the `culprit` column).
+    #[serde(default)]
+    pub culprits: BTreeMap<String, u64>,
+    /// Rejected candidates by culprit (summed from the `rejected_by` column).
+    #[serde(default)]
+    pub rejection_culprits: BTreeMap<String, u64>,
     /// `--set` overrides applied.
     pub overrides: Vec<String>,
     /// Threads used (not part of the result).
@@ -220,6 +245,8 @@ impl Summary {
         self.unstable_reasons = t.unstable_reasons.clone();
         self.robust_tested = t.robust_tested;
         self.robust_held = t.robust_held;
+        self.culprits = t.culprits.clone();
+        self.rejection_culprits = t.rejection_culprits.clone();
     }
 
     /// Sets the wall-clock seconds and the rate of `trials_run` trials over them (0 when no
@@ -243,6 +270,8 @@ impl Summary {
             unstable_reasons: self.unstable_reasons.clone(),
             robust_tested: self.robust_tested,
             robust_held: self.robust_held,
+            culprits: self.culprits.clone(),
+            rejection_culprits: self.rejection_culprits.clone(),
         }
     }
 
@@ -332,6 +361,11 @@ impl Summary {
             .collect();
         s.push_str(&rej.join(", "));
         s.push('\n');
+        s.push_str(&most_frequent("failed trials by culprit", &self.culprits));
+        s.push_str(&most_frequent(
+            "rejections by culprit",
+            &self.rejection_culprits,
+        ));
         if !self.unstable_reasons.is_empty() {
             let u: Vec<String> = self
                 .unstable_reasons
@@ -346,6 +380,30 @@ impl Summary {
         ));
         s
     }
+}
+
+/// How many culprits the terminal summary lists before "N more".
+const CULPRITS_SHOWN: usize = 6;
+
+/// `title: a 12, b 3, ... (N more)`, most frequent first (ties by name); empty for none.
+fn most_frequent(title: &str, counts: &BTreeMap<String, u64>) -> String {
+    if counts.is_empty() {
+        return String::new();
+    }
+    let mut v: Vec<(&String, &u64)> = counts.iter().collect();
+    v.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    let shown: Vec<String> = v
+        .iter()
+        .take(CULPRITS_SHOWN)
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
+    let more = v.len().saturating_sub(CULPRITS_SHOWN);
+    let tail = if more > 0 {
+        format!(" ({more} more in summary.json)")
+    } else {
+        String::new()
+    };
+    format!("{title}: {}{tail}\n", shown.join(", "))
 }
 
 #[cfg(test)]

@@ -231,6 +231,10 @@ impl TrialContext {
                 )?);
             }
         }
+        let case = dynamic
+            .as_ref()
+            .map(|d| (&self.scene, &cylinder, &d.evidence));
+        crate::run::culprit::fill(&mut record, &self.robot, &sweep, case);
         Ok(TrialDetail {
             record,
             sweep,

@@ -569,6 +569,8 @@ mod tests {
             unstable_reasons: Default::default(),
             robust_tested: 0,
             robust_held: 0,
+            culprits: Default::default(),
+            rejection_culprits: Default::default(),
             overrides: e.overrides.clone(),
             threads: 2,
             wall_seconds: 1.0,
