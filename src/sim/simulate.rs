@@ -491,6 +491,10 @@ impl<'a> TrialRun<'a> {
             let m = self.step_length(phase, k, n);
             self.advance(phase, k, m);
             self.observe(phase);
+            // Traced before the checks: the step that decides a knock is the trace's last.
+            if let Some(f) = trace.as_deref_mut() {
+                self.emit(phase, f);
+            }
             if let Some(why) = self.runaway() {
                 let why = format!("step {} ({}): {why}", self.step, phase.name());
                 return Err(Halt::Ended((Outcome::Unstable, Some(why))));
@@ -499,9 +503,6 @@ impl<'a> TrialRun<'a> {
                 && self.knocked(phase == Phase::Approach && k + m == n)
             {
                 return Err(Halt::Ended((Outcome::Knocked, None)));
-            }
-            if let Some(f) = trace.as_deref_mut() {
-                self.emit(phase, f);
             }
             if phase == Phase::Robust && self.track_tug(k, n) {
                 break;
