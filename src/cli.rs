@@ -253,6 +253,7 @@ fn check_run_now(a: &CheckArgs, existing: Option<&Baseline>) -> Result<(PathBuf,
         set: a.set.clone(),
         quiet: a.quiet,
         report: false,
+        clips: None,
     };
     let (mut cfg, ctx) = prepare_run(&args)?;
     cfg.by_check = true;
@@ -280,10 +281,44 @@ pub struct ReportArgs {
     /// Output file (default: the first run's folder/report.html).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Also write 3-D clips (replay --view) of the first N rows of each worst-trials table
+    /// into clips/ beside the report, linked from the table (N <= 20).
+    #[arg(long, value_name = "N")]
+    pub clips: Option<usize>,
+}
+
+/// The most clips a report writes per run: the rows of its worst-trials table.
+pub const MAX_CLIPS: usize = crate::analysis::report::data::WORST_TRIALS;
+
+/// Checks `--clips N`.
+fn check_clips(n: Option<usize>) -> Result<usize> {
+    match n {
+        Some(n) if n > MAX_CLIPS => Err(HarnessError::arg(
+            "--clips",
+            format!("{n}: at most {MAX_CLIPS} (the rows of the worst-trials table)"),
+        )),
+        n => Ok(n.unwrap_or(0)),
+    }
+}
+
+/// Writes the report of `runs` to `out` with clips of the first `clips` worst trials of
+/// each run (clips first, so that every link resolves once the page exists).
+fn write_report_and_clips(runs: &[PathBuf], out: &Path, clips: usize) -> Result<()> {
+    let (html, info) = crate::analysis::report::page::build_report(runs, clips)?;
+    for c in crate::view::clips::write_report_clips(&info, out)? {
+        crate::console::say_line(&format!(
+            "wrote {} ({} bytes)",
+            c.path.display(),
+            c.bytes
+        ));
+    }
+    crate::analysis::report::page::write_page(&html, info, out)?;
+    Ok(())
 }
 
 /// `report`: writes the HTML report (of a run, two runs, or a sweep) and returns its path.
 pub fn report(a: &ReportArgs) -> Result<PathBuf> {
+    let clips = check_clips(a.clips)?;
     let runs: Vec<PathBuf> = a.folder.iter().chain(&a.runs).cloned().collect();
     if runs.is_empty() || runs.len() > 2 {
         return Err(HarnessError::arg(
@@ -303,18 +338,25 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
                 format!("{} is a sweep folder: give it alone", d.display()),
             ));
         }
+        if clips > 0 {
+            return Err(HarnessError::arg(
+                "--clips",
+                format!("{}: clips are written for run folders, not sweeps", d.display()),
+            ));
+        }
         write_sweep_report(d, &out)?;
     } else {
-        write_report(&runs, &out)?;
+        write_report_and_clips(&runs, &out, clips)?;
     }
     Ok(out)
 }
 
-/// `run --report`: writes `report.html` of the run in `out_dir` (finished or interrupted)
-/// into that folder and returns its path.
-pub fn run_report(out_dir: &Path) -> Result<PathBuf> {
+/// `run --report [--clips N]`: writes `report.html` of the run in `out_dir` (finished or
+/// interrupted), and the clips of its `clips` worst trials, into that folder; returns the
+/// report's path.
+pub fn run_report(out_dir: &Path, clips: usize) -> Result<PathBuf> {
     let out = out_dir.join("report.html");
-    write_report(&[out_dir.to_path_buf()], &out)?;
+    write_report_and_clips(&[out_dir.to_path_buf()], &out, clips)?;
     Ok(out)
 }
 
@@ -344,6 +386,11 @@ pub struct ReplayArgs {
     /// Write per-step joint positions, TCP pose, cylinder pose and finger contacts as CSV.
     #[arg(long, value_name = "FILE")]
     pub trajectory: Option<PathBuf>,
+    /// Write a 3-D clip of the trial: one self-contained HTML file (three.js) that opens
+    /// offline, at the frame where the outcome was decided. Never replaces a file that is
+    /// not a clip.
+    #[arg(long, value_name = "FILE")]
+    pub view: Option<PathBuf>,
 }
 
 /// Options of `robot`.
@@ -429,6 +476,9 @@ pub struct RunArgs {
     /// Also write report.html (plots of where and why grasps failed) into the output folder.
     #[arg(long)]
     pub report: bool,
+    /// With --report: also write 3-D clips of the N worst trials into clips/ (N <= 20).
+    #[arg(long, value_name = "N", requires = "report")]
+    pub clips: Option<usize>,
 }
 
 /// Options of `pose`.
@@ -484,6 +534,7 @@ pub const MAX_THREADS: usize = 1024;
 
 /// Validates run arguments into a run configuration and the trial context.
 pub fn prepare_run(a: &RunArgs) -> Result<(RunConfig, TrialContext)> {
+    check_clips(a.clips)?;
     if a.trials == 0 {
         return Err(HarnessError::arg("--trials", "must be at least 1"));
     }

@@ -10,7 +10,7 @@
 //! nalgebra ↔ glam border in [`geometry`]) → one [`outcome::Outcome`] in a
 //! [`run::record::TrialRecord`] ([`run::trial`]) → ordered, interrupt-safe CSV rows and a
 //! summary ([`run::runner`]) → statistics, the regression gate and the HTML report
-//! ([`analysis`]). A [`sweep`] runs one such run per value of varied scene fields and pairs
+//! ([`analysis`]), and 3-D clips of single trials ([`view`]). A [`sweep`] runs one such run per value of varied scene fields and pairs
 //! them trial by trial. [`cli`] turns arguments into these calls.
 
 pub mod analysis;
@@ -28,3 +28,4 @@ pub mod sim;
 pub mod stop;
 pub mod sweep;
 pub mod validate;
+pub mod view;

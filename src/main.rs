@@ -69,8 +69,22 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Replay(r)) => {
-            let rep = grasp_harness::run::replay::replay(&r.run, r.trial, r.trajectory.as_deref())?;
+            let rep = grasp_harness::run::replay::replay(
+                &r.run,
+                r.trial,
+                r.trajectory.as_deref(),
+                r.view.is_some(),
+            )?;
             say(&rep.text);
+            if let Some(path) = &r.view {
+                let c = grasp_harness::view::clips::write_replayed(&rep, &r.run, r.trial, path)?;
+                say_line(&format!(
+                    "clip: {} bytes written to {} in {:.2} s",
+                    c.bytes,
+                    path.display(),
+                    c.seconds
+                ));
+            }
             if rep.reproduced {
                 Ok(ExitCode::SUCCESS)
             } else {
@@ -105,7 +119,7 @@ fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
         Err(e @ HarnessError::Interrupted { .. }) => {
             // The finished trials are written: report what is there, then say interrupted.
             if r.report {
-                match cli::run_report(&cfg.out) {
+                match cli::run_report(&cfg.out, r.clips.unwrap_or(0)) {
                     Ok(path) => {
                         warn_line(&format!("wrote {} (of the trials written)", path.display()))
                     }
@@ -123,7 +137,7 @@ fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
         summary_path.display()
     ));
     if r.report {
-        say_line(&format!("wrote {}", cli::run_report(&cfg.out)?.display()));
+        say_line(&format!("wrote {}", cli::run_report(&cfg.out, r.clips.unwrap_or(0))?.display()));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -155,29 +155,51 @@ pub fn moving_links(robot: &RobotModel) -> Vec<bool> {
     moving
 }
 
-/// The link (model index) closest to a cylinder of `radius` and `height` at `pose` (Y-up,
-/// Rapier's and parry's convention) with the arm at `q` and the gripper drive at `finger`,
-/// and its distance (m); `None` for a robot without shapes.
-pub fn nearest_link(
-    robot: &RobotModel,
-    q: &[f64],
-    finger: f64,
-    pose: &Isometry3<f64>,
-    radius: f64,
-    height: f64,
-) -> Option<(usize, f64)> {
-    let cyl = SharedShape::cylinder((height / 2.0) as f32, radius as f32);
-    let cyl_pose = to_pose(pose);
-    let mut best: Option<(usize, f32)> = None;
-    for (i, (p, l)) in robot.link_poses(q, finger).iter().zip(&robot.links).enumerate() {
-        let lp = to_pose(p);
-        for (local, s) in &l.shapes {
-            let d = query::distance(&(lp * *local), s.as_ref(), &cyl_pose, cyl.as_ref())
-                .map_or(0.0, |d| d.distance);
-            best = closer(best, Some((i, d)));
+/// A cylinder of `radius` and `height` at `pose` (Y-up, Rapier's and parry's convention), to
+/// measure links against.
+pub struct CylinderAt {
+    shape: SharedShape,
+    pose: Pose,
+}
+
+impl CylinderAt {
+    /// The cylinder at `pose`.
+    pub fn new(pose: &Isometry3<f64>, radius: f64, height: f64) -> Self {
+        CylinderAt {
+            shape: SharedShape::cylinder((height / 2.0) as f32, radius as f32),
+            pose: to_pose(pose),
         }
     }
-    best.map(|(i, d)| (i, d as f64))
+
+    /// The distance (m, 0 when touching or overlapping) from the shapes of `link` placed at
+    /// `link_pose` (`None` for a link without shapes).
+    pub fn distance(&self, robot: &RobotModel, link: usize, link_pose: &Isometry3<f64>) -> Option<f64> {
+        let lp = to_pose(link_pose);
+        robot.links[link]
+            .shapes
+            .iter()
+            .map(|(local, s)| {
+                query::distance(&(lp * *local), s.as_ref(), &self.pose, self.shape.as_ref())
+                    .map_or(0.0, |d| d.distance)
+            })
+            .reduce(f32::min)
+            .map(f64::from)
+    }
+}
+
+/// The link (model index) closest to `cyl` with the links at `poses` (from
+/// [`RobotModel::link_poses`]), and its distance (m); `None` for a robot without shapes.
+pub fn nearest_link(
+    robot: &RobotModel,
+    poses: &[Isometry3<f64>],
+    cyl: &CylinderAt,
+) -> Option<(usize, f64)> {
+    (0..robot.links.len())
+        .filter_map(|i| Some((i, cyl.distance(robot, i, &poses[i])?)))
+        .fold(None, |best: Option<(usize, f64)>, x| match best {
+            Some(b) if b.1 <= x.1 => Some(b),
+            _ => Some(x),
+        })
 }
 
 /// Clearance checks of one configuration, in the order table → cylinder → self.

@@ -135,7 +135,7 @@ pub fn sweep(
 
 /// The seed's candidates with "the robot base" at the robot's base position (eq. 2's
 /// closest point is measured from it): computed about the base, then moved back.
-fn candidates_from_base(
+pub fn candidates_from_base(
     robot: &RobotModel,
     cyl: &Cylinder,
     sweep: &seed::SweepParams,

@@ -360,11 +360,11 @@ impl RobotModel {
         self.arm_limits.len()
     }
 
-    fn joint_transform(link: &LinkModel, q: &[f64], g: f64) -> Isometry3<f64> {
+    fn joint_transform(link: &LinkModel, q: &[f64], g: f64, measured: Option<f64>) -> Isometry3<f64> {
         let value = match link.drive {
             Drive::None => return link.origin,
             Drive::Arm(i) => q[i],
-            Drive::Gripper(m) => m.value(g),
+            Drive::Gripper(m) => measured.unwrap_or_else(|| m.value(g)),
         };
         match link.kind {
             JointKind::Fixed => link.origin,
@@ -378,9 +378,21 @@ impl RobotModel {
     /// World poses of every link at arm configuration `q` and gripper drive value `g`
     /// (every `<mimic>` follower at its multiplier · g + offset).
     pub fn link_poses(&self, q: &[f64], g: f64) -> Vec<Isometry3<f64>> {
+        self.poses_with(q, g, None)
+    }
+
+    /// [`Self::link_poses`] with the gripper's first follower at its measured value
+    /// `follower` instead of its mimic value (a physics trace records the drive and it).
+    pub fn link_poses_measured(&self, q: &[f64], g: f64, follower: f64) -> Vec<Isometry3<f64>> {
+        let link = self.gripper.joints.get(1).map(|j| j.link);
+        self.poses_with(q, g, link.map(|l| (l, follower)))
+    }
+
+    fn poses_with(&self, q: &[f64], g: f64, measured: Option<(usize, f64)>) -> Vec<Isometry3<f64>> {
         let mut out: Vec<Isometry3<f64>> = Vec::with_capacity(self.links.len());
-        for link in &self.links {
-            let local = Self::joint_transform(link, q, g);
+        for (i, link) in self.links.iter().enumerate() {
+            let value = measured.filter(|(l, _)| *l == i).map(|(_, v)| v);
+            let local = Self::joint_transform(link, q, g, value);
             let pose = match (link.parent, &self.base) {
                 (Some(p), _) => out[p] * local,
                 (None, Some(base)) => base * local,
@@ -418,7 +430,7 @@ impl RobotModel {
     pub fn tcp_pose(&self, q: &[f64]) -> Isometry3<f64> {
         let mut pose = self.base.unwrap_or_else(Isometry3::identity);
         for &l in &self.chain {
-            pose *= Self::joint_transform(&self.links[l], q, 0.0);
+            pose *= Self::joint_transform(&self.links[l], q, 0.0, None);
         }
         pose * self.tcp_offset
     }
@@ -437,7 +449,7 @@ impl RobotModel {
         for &l in &self.chain {
             let link = &self.links[l];
             let before = pose * link.origin;
-            pose *= Self::joint_transform(link, q, 0.0);
+            pose *= Self::joint_transform(link, q, 0.0, None);
             if let Drive::Arm(i) = link.drive {
                 axes.push((
                     i,

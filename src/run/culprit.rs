@@ -15,7 +15,7 @@
 
 use std::fmt::Write as _;
 
-use crate::grasp::acceptance::{nearest_link, Culprit};
+use crate::grasp::acceptance::{nearest_link, Culprit, CylinderAt};
 use crate::grasp::sampling::Cylinder;
 use crate::grasp::sweep::{RejectedCandidate, SweepResult};
 use crate::outcome::Outcome;
@@ -85,6 +85,26 @@ fn sweep_culprit(robot: &RobotModel, sweep: &SweepResult) -> Option<String> {
     best.map(|i| texts[i].clone())
 }
 
+/// The pads (0, 1) farther from the cylinder than `contact` (m) when the fingers closed.
+pub fn far_pads(ev: &Evidence, contact: f64) -> Vec<usize> {
+    ev.pad_distances
+        .map_or(Vec::new(), |d| (0..2).filter(|&k| d[k] > contact).collect())
+}
+
+/// The pad (0, 1) that was not touching at the decision and whose last touch came first.
+pub fn lost_pad(ev: &Evidence) -> Option<usize> {
+    (0..2)
+        .filter(|&k| ev.pad_last_touch[k].is_none_or(|s| s < ev.decided_step))
+        .min_by_key(|&k| ev.pad_last_touch[k].unwrap_or(0))
+}
+
+/// The arm link (model index) that touched the cylinder: the one nearest it at the touch.
+pub fn touching_link(robot: &RobotModel, cylinder: &Cylinder, t: &Touch) -> Option<usize> {
+    let at = CylinderAt::new(&t.cylinder, cylinder.radius, cylinder.height);
+    let poses = robot.link_poses_measured(&t.q, t.fingers[0], t.fingers[1]);
+    nearest_link(robot, &poses, &at).map(|(i, _)| i)
+}
+
 /// What a dynamic trial's culprit is named from besides the robot: the scene (time step and
 /// thresholds), the cylinder, the record's measures and the evidence.
 pub struct DynamicCase<'a> {
@@ -107,9 +127,8 @@ impl DynamicCase<'_> {
 
     /// The arm link nearest the cylinder at the first touch.
     fn touch_text(&self, t: &Touch) -> String {
-        let c = self.cylinder;
-        match nearest_link(self.robot, &t.q, t.fingers[0], &t.cylinder, c.radius, c.height) {
-            Some((i, _)) => format!(
+        match touching_link(self.robot, self.cylinder, t) {
+            Some(i) => format!(
                 "touch: {} at {:.3} s ({})",
                 self.robot.links[i].name,
                 self.seconds(t.step),
@@ -138,9 +157,7 @@ impl DynamicCase<'_> {
     /// `miss: PAD 3.4 mm` or `miss: both 2.1 mm, 5.0 mm`.
     fn miss_text(&self) -> Option<String> {
         let d = self.evidence.pad_distances?;
-        let far: Vec<usize> = (0..2)
-            .filter(|&k| d[k] > self.scene.outcome.contact_distance)
-            .collect();
+        let far = far_pads(self.evidence, self.scene.outcome.contact_distance);
         let mm = |k: usize| format!("{:.1} mm", d[k] * 1000.0);
         Some(match far.as_slice() {
             [k] => format!("miss: {} {}", self.pad(*k), mm(*k)),
@@ -154,10 +171,7 @@ impl DynamicCase<'_> {
     fn drop_text(&self) -> (String, u64) {
         let ev = self.evidence;
         let end = ev.decided_step;
-        let lost = (0..2)
-            .filter(|&k| ev.pad_last_touch[k].is_none_or(|s| s < end))
-            .min_by_key(|&k| ev.pad_last_touch[k].unwrap_or(0));
-        if let Some(k) = lost {
+        if let Some(k) = lost_pad(ev) {
             return match ev.pad_last_touch[k] {
                 Some(s) => (
                     format!(

@@ -26,6 +26,12 @@ pub struct Replay {
     pub text: String,
     /// Whether the replayed row equals the recorded one.
     pub reproduced: bool,
+    /// The run's trial context.
+    pub context: TrialContext,
+    /// Everything the trial computed.
+    pub detail: TrialDetail,
+    /// Its physics steps (kept with a trajectory or when asked; else empty).
+    pub samples: Vec<StepSample>,
 }
 
 /// Rebuilds the trial context of a recorded run from its recorded absolute scene path (so
@@ -55,15 +61,16 @@ fn fmt_opt(v: Option<f64>, scale: f64, unit: &str) -> String {
     v.map_or("-".to_string(), |x| format!("{:.3} {unit}", x * scale))
 }
 
-/// Replays trial `k` of the run in `dir`; writes the trajectory to `trajectory` if given.
+/// Replays trial `k` of the run in `dir`; writes the trajectory to `trajectory` if given,
+/// and keeps the physics steps in [`Replay::samples`] with a trajectory or `keep_steps`.
 ///
 /// Refuses a folder without a readable `run.json` or `trials.csv`, a trial not in it, and a
 /// run whose URDF changed since. A replay that differs from its row is not an error: it is
 /// reported in the text and by [`Replay::reproduced`].
-pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
+pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>, keep_steps: bool) -> Result<Replay> {
     let (settings, recorded) = recorded_trial(dir, k)?;
     let ctx = context_of(&settings)?;
-    let (detail, samples) = recompute(&ctx, k, trajectory.is_some());
+    let (detail, samples) = recompute(&ctx, k, keep_steps || trajectory.is_some());
     let reproduced =
         csv_rows(std::slice::from_ref(&detail.record)) == csv_rows(std::slice::from_ref(&recorded));
 
@@ -81,11 +88,14 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
     Ok(Replay {
         text: t,
         reproduced,
+        context: ctx,
+        detail,
+        samples,
     })
 }
 
 /// The settings of the run in `dir` and its recorded row of trial `k`.
-fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
+pub fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
     let run_json = dir.join(RUN_JSON);
     let text = std::fs::read_to_string(&run_json)
         .map_err(|e| HarnessError::io(&run_json, "reading", e))?;
@@ -107,7 +117,7 @@ fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
 }
 
 /// Runs trial `k` again; the physics steps are kept only if `keep_steps`.
-fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<StepSample>) {
+pub fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<StepSample>) {
     let mut samples: Vec<StepSample> = Vec::new();
     let mut keep = |s: &StepSample| samples.push(s.clone());
     let detail = if keep_steps {

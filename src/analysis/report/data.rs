@@ -65,6 +65,28 @@ pub struct RunInfo {
     pub bins: Vec<ParamBins>,
     /// Points drawn on the outcome map.
     pub map_points: u64,
+    /// The clips the worst-trials table links (`report --clips N`: the first N rows).
+    #[serde(default)]
+    pub clips: Vec<ClipLink>,
+}
+
+/// A clip the report links: a trial and its file, relative to the report's folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClipLink {
+    /// Trial index.
+    pub trial: u64,
+    /// The clip file, relative to the report's folder (`clips/trial-12.html`).
+    pub file: String,
+}
+
+/// The clip file of trial `trial` of run `label` (empty for a report of one run), relative
+/// to the report's folder.
+pub fn clip_file(label: &str, trial: u64) -> String {
+    if label.is_empty() {
+        format!("clips/trial-{trial}.html")
+    } else {
+        format!("clips/{label}-trial-{trial}.html")
+    }
 }
 
 /// The bins of one sampled parameter for one run.
@@ -112,11 +134,13 @@ pub(crate) struct Analysed {
     pub(crate) data: Vec<RunData>,
     /// The parameters of the rate plots, with edges shared by all runs.
     pub(crate) params: Vec<ParamSpec>,
+    /// Clips linked per run: the first this many rows of its worst-trials table.
+    pub(crate) clips: usize,
 }
 
 impl Analysed {
     /// Opens every run folder and streams its rows (one run: no labels; several: A, B, …).
-    pub(crate) fn load(runs: &[PathBuf]) -> Result<Analysed> {
+    pub(crate) fn load(runs: &[PathBuf], clips: usize) -> Result<Analysed> {
         if runs.is_empty() {
             return Err(HarnessError::arg(
                 "--run",
@@ -136,6 +160,7 @@ impl Analysed {
             metas,
             data,
             params,
+            clips: clips.min(WORST_TRIALS),
         })
     }
 
@@ -184,6 +209,15 @@ impl Analysed {
                 })
                 .collect(),
             map_points: d.map.len() as u64,
+            clips: d
+                .worst
+                .iter()
+                .take(self.clips)
+                .map(|w| ClipLink {
+                    trial: w.trial,
+                    file: clip_file(&m.label, w.trial),
+                })
+                .collect(),
         }
     }
 }
@@ -507,6 +541,8 @@ pub(crate) struct WorstRow {
     pub(crate) tried: u32,
     /// The measured values that explain the outcome.
     pub(crate) detail: String,
+    /// The culprit column (empty for none).
+    pub(crate) culprit: String,
 }
 
 impl WorstRow {
@@ -576,6 +612,7 @@ impl WorstRow {
             candidate: r.candidate,
             tried: r.candidates_tried,
             detail,
+            culprit: r.culprit.clone().unwrap_or_default(),
         }
     }
 

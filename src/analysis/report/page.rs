@@ -23,7 +23,13 @@ pub fn default_output(runs: &[PathBuf]) -> Option<PathBuf> {
 /// Builds the report of `runs` (one or more run folders) and writes it to `out`
 /// (atomically: a temporary file beside it, then renamed). The returned info has `path` set.
 pub fn write_report(runs: &[PathBuf], out: &Path) -> Result<ReportInfo> {
-    let (html, mut info) = build_report(runs)?;
+    let (html, info) = build_report(runs, 0)?;
+    write_page(&html, info, out)
+}
+
+/// Writes a built report page to `out` atomically (a temporary file beside it, then
+/// renamed); returns `info` with `path` set.
+pub fn write_page(html: &str, mut info: ReportInfo, out: &Path) -> Result<ReportInfo> {
     let tmp = out.with_extension("html.tmp");
     std::fs::write(&tmp, html.as_bytes())
         .and_then(|_| std::fs::rename(&tmp, out))
@@ -35,13 +41,15 @@ pub fn write_report(runs: &[PathBuf], out: &Path) -> Result<ReportInfo> {
     Ok(info)
 }
 
-/// Builds the report page of `runs` in memory: the HTML text and what it shows.
+/// Builds the report page of `runs` in memory: the HTML text and what it shows. The first
+/// `clips` rows of each worst-trials table link a clip (each run's `clips` in the info says
+/// which; `view::clips::write_report_clips` writes them).
 ///
 /// Errors (one line each): no run given, a missing folder, a folder without a readable
 /// `run.json` or `trials.csv`, a CSV of another kind (header differs), a corrupt row,
 /// rows of another seed, and a run without trials.
-pub fn build_report(runs: &[PathBuf]) -> Result<(String, ReportInfo)> {
-    let a = Analysed::load(runs)?;
+pub fn build_report(runs: &[PathBuf], clips: usize) -> Result<(String, ReportInfo)> {
+    let a = Analysed::load(runs, clips)?;
     Page {
         a: &a,
         html: String::new(),
@@ -226,18 +234,27 @@ impl Page<'_> {
             if self.a.metas.len() > 1 {
                 let _ = writeln!(h, "<h3>{}</h3>", esc(&m.title()));
             }
-            h.push_str("<table>\n<tr><th>trial</th><th>outcome</th><th>x, y (m)</th><th>ρ (m)</th><th>φ (°)</th><th>radius (m)</th><th>height (m)</th><th>mass (kg)</th><th>candidate</th><th>tried</th><th>measured</th><th>replay</th></tr>\n");
+            h.push_str("<table>\n<tr><th>trial</th><th>outcome</th><th>culprit</th><th>x, y (m)</th><th>ρ (m)</th><th>φ (°)</th><th>radius (m)</th><th>height (m)</th><th>mass (kg)</th><th>candidate</th><th>tried</th><th>measured</th><th>replay</th></tr>\n");
             let dir = shell_quote(&m.dir.display().to_string());
-            for w in &d.worst {
+            for (i, w) in d.worst.iter().enumerate() {
                 let col = outcome_color(w.outcome);
+                let clip = if i < self.a.clips {
+                    format!(
+                        " <a class=\"clip\" href=\"{}\">3-D clip</a>",
+                        esc(&crate::analysis::report::data::clip_file(&m.label, w.trial))
+                    )
+                } else {
+                    String::new()
+                };
                 let _ = writeln!(
                     h,
-                    "<tr><td class=\"num\">{}</td><td><span style=\"color:rgb({},{},{})\">●</span> {}</td><td class=\"num\" style=\"white-space:nowrap\">{}, {}</td><td class=\"num\">{}</td><td class=\"num\">{:.1}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td><code class=\"cmd\">grasp-harness replay --run {} --trial {}</code></td></tr>",
+                    "<tr><td class=\"num\">{}</td><td><span style=\"color:rgb({},{},{})\">●</span> {}</td><td>{}</td><td class=\"num\" style=\"white-space:nowrap\">{}, {}</td><td class=\"num\">{}</td><td class=\"num\">{:.1}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td><code class=\"cmd\">grasp-harness replay --run {} --trial {}</code>{clip}</td></tr>",
                     w.trial,
                     col.0,
                     col.1,
                     col.2,
                     w.outcome.as_str(),
+                    esc(&w.culprit),
                     sig(w.x),
                     sig(w.y),
                     sig(w.x.hypot(w.y)),

@@ -1,0 +1,98 @@
+//! Writing clips: of a replayed trial (`replay --view`), and of the worst trials of a report
+//! (`report --clips N`), each replayed from its run's recorded settings.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::analysis::report::data::ReportInfo;
+use crate::error::{HarnessError, Result};
+use crate::run::files::{LOCK_FILE, PROGRESS_JSON, RUN_JSON, SUMMARY_JSON, TRIALS_CSV};
+use crate::run::replay::{context_of, recompute, recorded_trial, Replay};
+use crate::view::data::clip_data;
+use crate::view::page::write_clip;
+
+/// One clip written.
+#[derive(Debug, Clone)]
+pub struct ClipWritten {
+    /// Where.
+    pub path: PathBuf,
+    /// Its size, bytes.
+    pub bytes: u64,
+    /// Seconds to build and write it (the replay of the trial not included).
+    pub seconds: f64,
+}
+
+/// The command that replays trial `k` of the run in `dir`.
+pub fn replay_command(dir: &Path, k: u64) -> String {
+    format!("grasp-harness replay --run {} --trial {k}", dir.display())
+}
+
+/// Refuses a clip path that names one of the run's own files (whatever they hold now).
+fn not_a_run_file(dir: &Path, path: &Path) -> Result<()> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+    let same_dir = path
+        .parent()
+        .map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p })
+        .and_then(|p| p.canonicalize().ok())
+        .zip(dir.canonicalize().ok())
+        .is_some_and(|(a, b)| a == b);
+    let own = [RUN_JSON, TRIALS_CSV, SUMMARY_JSON, PROGRESS_JSON, LOCK_FILE];
+    if same_dir && own.contains(&name) {
+        return Err(HarnessError::arg(
+            "--view",
+            format!(
+                "{}: is the run's own {name}; refusing to overwrite it (choose another file)",
+                path.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Writes the clip of a replayed trial `k` of the run in `dir` to `path` (the replay must
+/// have kept its physics steps).
+pub fn write_replayed(rep: &Replay, dir: &Path, k: u64, path: &Path) -> Result<ClipWritten> {
+    not_a_run_file(dir, path)?;
+    let start = Instant::now();
+    let data = clip_data(&rep.context, &rep.detail, &rep.samples, replay_command(dir, k));
+    let bytes = write_clip(path, &data)?;
+    Ok(ClipWritten {
+        path: path.to_path_buf(),
+        bytes,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Replays trial `k` of the run in `dir` and writes its clip to `path`.
+pub fn write_trial_clip(dir: &Path, k: u64, path: &Path) -> Result<ClipWritten> {
+    not_a_run_file(dir, path)?;
+    let (settings, _) = recorded_trial(dir, k)?;
+    let ctx = context_of(&settings)?;
+    let (detail, samples) = recompute(&ctx, k, true);
+    let start = Instant::now();
+    let data = clip_data(&ctx, &detail, &samples, replay_command(dir, k));
+    let bytes = write_clip(path, &data)?;
+    Ok(ClipWritten {
+        path: path.to_path_buf(),
+        bytes,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Writes the clips a report links (see [`ReportInfo`]'s `clips` of each run) into the
+/// folder of the report `out`.
+pub fn write_report_clips(info: &ReportInfo, out: &Path) -> Result<Vec<ClipWritten>> {
+    let folder = out.parent().unwrap_or(Path::new("."));
+    let mut written = Vec::new();
+    for run in &info.runs {
+        for c in &run.clips {
+            let path = folder.join(&c.file);
+            if let Some(p) = path.parent() {
+                std::fs::create_dir_all(p)
+                    .map_err(|e| HarnessError::io(p, "creating the clips folder", e))?;
+            }
+            written.push(write_trial_clip(&run.dir, c.trial, &path)?);
+        }
+    }
+    Ok(written)
+}
