@@ -69,6 +69,9 @@ fn dispatch(args: Cli) -> Result<ExitCode, HarnessError> {
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Replay(r)) => {
+            if let Some(path) = &r.view {
+                grasp_harness::view::clips::check_clip_path(&r.run, path)?;
+            }
             let rep = grasp_harness::run::replay::replay(
                 &r.run,
                 r.trial,

@@ -462,17 +462,9 @@ fn bad_runs_exit_2_with_one_line() {
 
 #[test]
 fn page_renders_in_headless_chromium() {
-    let chromium = Path::new("/usr/bin/chromium");
-    if !chromium.exists() {
-        // CI (.ci/run installs the Debian package `chromium`) must render the page.
-        if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
-            panic!(
-                "/usr/bin/chromium is missing and CI=true requires it (apt-get install chromium)"
-            );
-        }
-        eprintln!("SKIPPED: /usr/bin/chromium not found; the page is not rendered");
+    let Some(chromium) = browser::chromium() else {
         return;
-    }
+    };
     let r = runs();
     let d = scratch("render");
     let page = d.join("page.html");
@@ -486,52 +478,19 @@ fn page_renders_in_headless_chromium() {
         &page,
     );
     let png_path = d.join("page.png");
-    let profile = tempfile::tempdir().unwrap();
-    let mut child = std::process::Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-first-run",
-        ])
-        .arg(format!("--user-data-dir={}", profile.path().display()))
-        .arg(format!("--screenshot={}", png_path.display()))
-        .arg("--window-size=1200,3000")
-        .arg(format!("file://{}", page.display()))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("start chromium");
-    let started = std::time::Instant::now();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
-        if started.elapsed() > std::time::Duration::from_secs(180) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("chromium did not finish within 180 s");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(200));
-    }
-    let file = std::fs::File::open(&png_path).expect("chromium wrote a screenshot");
-    let decoder = png::Decoder::new(std::io::BufReader::new(file));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!((info.width, info.height), (1200, 3000));
-    let channels = info.color_type.samples();
-    let mut colours = std::collections::HashSet::new();
-    for px in buf[..info.buffer_size()].chunks(channels) {
-        colours.insert(px.to_vec());
-        if colours.len() > 10 {
-            break;
-        }
-    }
-    assert!(colours.len() > 10, "blank page: {} colours", colours.len());
+    browser::open(
+        &chromium,
+        &format!("file://{}", page.display()),
+        &[
+            "--disable-gpu".to_string(),
+            format!("--screenshot={}", png_path.display()),
+            "--window-size=1200,3000".to_string(),
+        ],
+    );
+    let shot = browser::read_png(&png_path);
+    assert_eq!((shot.width, shot.height), (1200, 3000));
+    let colours = shot.colours(11);
+    assert!(colours > 10, "blank page: {colours} colours");
 }
 
 #[test]

@@ -10,7 +10,7 @@
   const nFrames = F.step.length;
   const COLORS = {
     arm: 0xc9ced6, pad: 0x3a7bd5, culprit: 0xd0302a, cylinder: 0xff8c00, table: 0xdcd2bf,
-    threshold: 0x7a3db8, touch: 0x1a9f37, rejected: 0xc0392b, accepted: 0x1a9f37, untried: 0x999999,
+    threshold: 0x7a3db8, touch: 0x1a9f37, rejected: 0xb03a8e, accepted: 0x1a9f37, untried: 0x999999,
   };
   const el = (tag, attrs, text) => {
     const e = document.createElement(tag);
@@ -34,9 +34,9 @@
   scene.add(sun);
   const c0 = D.cylinder_start;
   const bearing = Math.atan2(c0[1], c0[0]);
-  const target = new THREE.Vector3(0.65 * c0[0], 0.65 * c0[1], 0.18);
+  const target = new THREE.Vector3(0.65 * c0[0], 0.65 * c0[1], 0.22);
   const side = bearing - 1.25;
-  camera.position.set(target.x + 1.35 * Math.cos(side), target.y + 1.35 * Math.sin(side), target.z + 0.55);
+  camera.position.set(target.x + 1.5 * Math.cos(side), target.y + 1.5 * Math.sin(side), target.z + 0.6);
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(target);
   controls.update();
@@ -222,7 +222,7 @@
   bar.appendChild(row);
   const marks = el('div', { id: 'marks' });
   bar.appendChild(marks);
-  const phaseColors = { pregrasp: '#9db4d8', approach: '#7fa0cf', close: '#e0a040', lift: '#6fbf73', hold: '#4f9f53', robust: '#b48bd1' };
+  const phaseColors = { pregrasp: '#9db4d8', approach: '#7fa0cf', close: '#d8b35a', lift: '#6fbf73', hold: '#4f9f53', robust: '#b48bd1' };
   const pct = (f) => (nFrames > 1 ? 100 * f / (nFrames - 1) : 0);
   D.phases.forEach((p) => {
     const s = el('span', { title: p.name }, p.name);

@@ -9,7 +9,7 @@ use crate::error::{HarnessError, Result};
 use crate::run::files::{LOCK_FILE, PROGRESS_JSON, RUN_JSON, SUMMARY_JSON, TRIALS_CSV};
 use crate::run::replay::{context_of, recompute, recorded_trial, Replay};
 use crate::view::data::clip_data;
-use crate::view::page::write_clip;
+use crate::view::page::{may_write, write_clip};
 
 /// One clip written.
 #[derive(Debug, Clone)]
@@ -25,6 +25,13 @@ pub struct ClipWritten {
 /// The command that replays trial `k` of the run in `dir`.
 pub fn replay_command(dir: &Path, k: u64) -> String {
     format!("grasp-harness replay --run {} --trial {k}", dir.display())
+}
+
+/// Checks before any work that `path` may take a clip of a trial of the run in `dir`: it
+/// is not one of the run's own files, and it is absent or a clip already.
+pub fn check_clip_path(dir: &Path, path: &Path) -> Result<()> {
+    not_a_run_file(dir, path)?;
+    may_write(path)
 }
 
 /// Refuses a clip path that names one of the run's own files (whatever they hold now).

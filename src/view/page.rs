@@ -48,7 +48,7 @@ pub fn clip_html(data: &ClipData) -> Result<String> {
 }
 
 /// Whether `path` may be written as a clip: it does not exist, or it is a clip already.
-fn may_write(path: &Path) -> Result<()> {
+pub fn may_write(path: &Path) -> Result<()> {
     if !path.exists() {
         return Ok(());
     }

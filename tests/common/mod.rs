@@ -149,3 +149,5 @@ pub fn run_two_kinematic(scene: &Path, out: &Path, extra: &[&str]) -> Output {
     args.extend_from_slice(extra);
     harness(&args)
 }
+
+pub mod browser;
