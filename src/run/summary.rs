@@ -385,13 +385,19 @@ impl Summary {
 /// How many culprits the terminal summary lists before "N more".
 const CULPRITS_SHOWN: usize = 6;
 
+/// The entries of `counts`, most frequent first (ties by name).
+pub fn by_frequency(counts: &BTreeMap<String, u64>) -> Vec<(&String, &u64)> {
+    let mut v: Vec<(&String, &u64)> = counts.iter().collect();
+    v.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    v
+}
+
 /// `title: a 12, b 3, ... (N more)`, most frequent first (ties by name); empty for none.
 fn most_frequent(title: &str, counts: &BTreeMap<String, u64>) -> String {
     if counts.is_empty() {
         return String::new();
     }
-    let mut v: Vec<(&String, &u64)> = counts.iter().collect();
-    v.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    let v = by_frequency(counts);
     let shown: Vec<String> = v
         .iter()
         .take(CULPRITS_SHOWN)

@@ -13,7 +13,7 @@ use crate::analysis::report::plots::{outcome_color, Figure};
 use crate::analysis::report::rates::rate_figure;
 use crate::analysis::report::run_folder::RunMeta;
 use crate::error::{HarnessError, Result};
-use crate::run::summary::{wilson, VERSION, Z95};
+use crate::run::summary::{by_frequency, wilson, VERSION, Z95};
 
 /// The default output file: `report.html` in the first run's folder.
 pub fn default_output(runs: &[PathBuf]) -> Option<PathBuf> {
@@ -93,6 +93,7 @@ impl Page<'_> {
         self.header();
         self.plot_sections()?;
         let mut h = std::mem::take(&mut self.html);
+        self.culprit_tables(&mut h);
         self.worst_tables(&mut h);
         let info = ReportInfo {
             path: None,
@@ -225,6 +226,39 @@ impl Page<'_> {
             h.push_str("</tr>\n");
         }
         h.push_str("</table>\n");
+    }
+
+    /// What the failed trials and the rejected candidates ran into, by culprit (the first two
+    /// words of the `culprit` column, and the `rejected_by` column summed), per run.
+    fn culprit_tables(&self, h: &mut String) {
+        h.push_str("<h2>Culprits</h2>\n<p>What the failures ran into: the failed trials by the first two words of their <code>culprit</code> column (the link that hit the table, the link that knocked the cylinder, the pad that missed, ...), and every rejected candidate of the sweep by its culprit (<code>rejected_by</code>), most frequent first (at most 15 of each).</p>\n<div class=\"plots\">\n");
+        for (m, d) in self.a.metas.iter().zip(&self.a.data) {
+            let runs = self.a.metas.len() > 1;
+            for (title, counts) in [
+                ("failed trials", &d.tally.culprits),
+                ("rejected candidates", &d.tally.rejection_culprits),
+            ] {
+                let label = if runs { format!("{}: ", m.title()) } else { String::new() };
+                let _ = write!(h, "<table><tr><th colspan=\"3\">{}{title}</th></tr>\n", esc(&label));
+                let total: u64 = counts.values().sum();
+                let v = by_frequency(counts);
+                for (k, n) in v.iter().take(15) {
+                    let share = **n as f64 / total.max(1) as f64;
+                    let _ = writeln!(
+                        h,
+                        "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td></tr>",
+                        esc(k),
+                        count(**n),
+                        pct(share)
+                    );
+                }
+                if v.is_empty() {
+                    h.push_str("<tr><td colspan=\"3\">none</td></tr>\n");
+                }
+                h.push_str("</table>\n");
+            }
+        }
+        h.push_str("</div>\n");
     }
 
     /// The worst trials of each run, each with its `replay` command.
