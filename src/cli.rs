@@ -282,7 +282,8 @@ pub struct ReportArgs {
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Also write 3-D clips (replay --view) of the first N rows of each worst-trials table
-    /// into clips/ beside the report, linked from the table (N <= 20).
+    /// into clips/ beside the report, linked from the table (N <= 20); for a sweep, of the
+    /// first N trials of every value whose outcome differs from the reference value's.
     #[arg(long, value_name = "N")]
     pub clips: Option<usize>,
 }
@@ -338,13 +339,7 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
                 format!("{} is a sweep folder: give it alone", d.display()),
             ));
         }
-        if clips > 0 {
-            return Err(HarnessError::arg(
-                "--clips",
-                format!("{}: clips are written for run folders, not sweeps", d.display()),
-            ));
-        }
-        write_sweep_report(d, &out)?;
+        write_sweep_report(d, &out, clips)?;
     } else {
         write_report_and_clips(&runs, &out, clips)?;
     }
@@ -685,7 +680,7 @@ pub fn sweep(a: &SweepArgs) -> Result<SweepDone> {
     };
     let rows = run_sweep(&def, &opts, &prepare)?;
     if a.run.report {
-        write_sweep_report(&dir, &dir.join("report.html"))?;
+        write_sweep_report(&dir, &dir.join("report.html"), a.run.clips.unwrap_or(0))?;
     }
     Ok(SweepDone { def, dir, rows })
 }

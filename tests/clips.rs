@@ -3,7 +3,8 @@
 //! console errors, and a screenshot at the end of the lift shows the cylinder higher than at
 //! the start (a pixel test on its colour); a knocked trial's clip opens at the knock and
 //! names the link; a no_candidate trial of a short cylinder names the link that hit the
-//! table; a report's worst-trial links resolve to clips; bad `--view`/`--clips` exit 2.
+//! table; a report's worst-trial links, and a sweep report's links to trials that changed
+//! outcome, resolve to clips; bad `--view`/`--clips` exit 2.
 //!
 //! The trials were picked from `--trials 1000` of seed 1 (default scene) and `--trials 40`
 //! (UR5e): trial 0 succeeds, 3 (height 0.090 m) has no candidate, 255 is knocked; each test
@@ -255,6 +256,7 @@ fn report_links_resolve_to_clips() {
         .map(|s| &s[..s.find('"').unwrap()])
         .collect();
     assert_eq!(links.len(), 3, "three clips linked");
+    assert!(html.contains("<h2>Culprits</h2>") && html.contains("<td>table: panda_link"));
     for l in &links {
         let data = clip_data(&run.join(l));
         let trial = data["trial"].as_u64().unwrap();
@@ -309,4 +311,41 @@ fn bad_view_and_clips_arguments_exit_2_and_keep_the_files() {
     let o = harness(&["--trials", "3", "--mode", "kinematic", "--out", &arg(&run.join("x")), "--report", "--clips", "99"]);
     assert_bad_input(&o, &["--clips"]);
     assert!(!run.join("x").exists(), "checked before the run starts");
+}
+
+#[test]
+fn sweep_report_links_clips_of_trials_that_changed_outcome() {
+    let d = scratch("sweep");
+    let out = d.join("sweep");
+    let o = harness(&[
+        "sweep",
+        "--vary",
+        "acceptance.margin=0.005,0.03",
+        "--mode",
+        "kinematic",
+        "--trials",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--report",
+        "--clips",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("<h2>Trials that changed outcome</h2>"));
+    let links: Vec<&str> = html
+        .split("<a class=\"clip\" href=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    assert_eq!(links.len(), 4, "two changed trials, each at both values: {links:?}");
+    for l in &links {
+        let data = clip_data(&out.join(l));
+        let trial = data["trial"].as_u64().unwrap();
+        let want = if l.starts_with("clips/value000") { "success" } else { "no_candidate" };
+        assert!(l.ends_with(&format!("-trial-{trial}.html")), "{l}");
+        assert_eq!(data["outcome"], want, "{l}: a 30 mm margin rejects what 5 mm accepts");
+    }
 }

@@ -18,18 +18,32 @@ use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
 use crate::run::files::read_json;
 use crate::sweep::definition::{SweepDef, SWEEP_JSON};
-use crate::sweep::table::{build_table, SweepRow};
+use crate::sweep::table::{build_table, changed_trials, ChangedTrial, SweepRow};
+use crate::view::clips::write_trial_clip;
 
-/// Writes the page of the finished sweep in `dir` to `out` (a temporary file, renamed).
-pub fn write_sweep_report(dir: &Path, out: &Path) -> Result<()> {
+/// Writes the page of the finished sweep in `dir` to `out` (a temporary file, renamed);
+/// with `clips` > 0, first the 3-D clips of the first `clips` trials of every value whose
+/// outcome differs from the reference value's, at both values, into `clips/` beside it.
+pub fn write_sweep_report(dir: &Path, out: &Path, clips: usize) -> Result<()> {
     let def: SweepDef = read_json(&dir.join(SWEEP_JSON))?;
-    let rows = build_table(&def, dir).map_err(|e| {
+    let unfinished = |e: HarnessError| {
         HarnessError::Run(format!(
             "{}: the sweep is not finished or its runs do not verify ({e}); finish it with sweep --resume",
             dir.display()
         ))
-    })?;
-    let html = sweep_page(&def, &rows)?;
+    };
+    let rows = build_table(&def, dir).map_err(unfinished)?;
+    let changed = if clips > 0 {
+        changed_trials(&def, dir, clips).map_err(unfinished)?
+    } else {
+        Vec::new()
+    };
+    write_changed_clips(&def, dir, out, &changed)?;
+    let mut html = sweep_page(&def, &rows)?;
+    if clips > 0 {
+        let body = html.len() - "</body>\n</html>\n".len();
+        html.insert_str(body, &changed_table(&def, &changed));
+    }
     let tmp = crate::run::files::temp_path(out);
     std::fs::write(&tmp, html)
         .and_then(|_| std::fs::rename(&tmp, out))
@@ -67,6 +81,53 @@ pub fn sweep_page(def: &SweepDef, rows: &[SweepRow]) -> Result<String> {
     values_table(&mut h, def, rows);
     h.push_str("</body>\n</html>\n");
     Ok(h)
+}
+
+/// The clip of trial `trial` at value `value`, relative to the report's folder.
+fn clip_file(value: usize, trial: u64) -> String {
+    format!("clips/value{value:03}-trial-{trial}.html")
+}
+
+/// Writes the clips of the changed trials, at their value and at the reference value.
+fn write_changed_clips(def: &SweepDef, dir: &Path, out: &Path, changed: &[ChangedTrial]) -> Result<()> {
+    let folder = out.parent().unwrap_or(Path::new("."));
+    if !changed.is_empty() {
+        let clips = folder.join("clips");
+        std::fs::create_dir_all(&clips)
+            .map_err(|e| HarnessError::io(&clips, "creating the clips folder", e))?;
+    }
+    let points = def.points();
+    for c in changed {
+        for v in [def.reference, c.value] {
+            let run = def.folder_of(dir, &points[v]);
+            write_trial_clip(&run, c.trial, &folder.join(clip_file(v, c.trial)))?;
+        }
+    }
+    Ok(())
+}
+
+/// The table of the changed trials with their clips.
+fn changed_table(def: &SweepDef, changed: &[ChangedTrial]) -> String {
+    let points = def.points();
+    let mut h = String::from("<h2>Trials that changed outcome</h2>\n<p>For every value, its first trials whose outcome differs from the reference value's (the same cylinder: trial k of every value samples the same one), with the 3-D clip of the trial at both values.</p>\n<table>\n<tr><th>value</th><th>trial</th><th>at the reference</th><th>at this value</th><th>clips</th></tr>\n");
+    for c in changed {
+        let _ = writeln!(
+            h,
+            "<tr><td>{} {}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td><td><a class=\"clip\" href=\"{}\">reference</a> · <a class=\"clip\" href=\"{}\">this value</a></td></tr>",
+            c.value,
+            esc(&def.label(&points[c.value])),
+            c.trial,
+            c.reference_outcome.as_str(),
+            c.outcome.as_str(),
+            esc(&clip_file(def.reference, c.trial)),
+            esc(&clip_file(c.value, c.trial)),
+        );
+    }
+    if changed.is_empty() {
+        h.push_str("<tr><td colspan=\"5\">none: every trial has the reference value's outcome</td></tr>\n");
+    }
+    h.push_str("</table>\n");
+    h
 }
 
 /// The sweep's definition: scene, mode, seed, trials, shard, overrides, reference.

@@ -14,6 +14,7 @@ use crate::analysis::stats::mcnemar_exact;
 use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
+use crate::run::record::TrialRecord;
 use crate::run::runner::RunSettings;
 use crate::run::summary::{wilson, Z95};
 use crate::run::verify::verify_complete;
@@ -101,8 +102,8 @@ fn row(
     }
 }
 
-/// Point `p`'s verified rows as success per trial (in trial order) and outcome counts.
-fn successes_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<(Vec<bool>, Vec<u64>)> {
+/// Point `p`'s verified rows, in trial order.
+pub fn records_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<Vec<TrialRecord>> {
     let folder = RunFolder::new(&def.folder_of(dir, p));
     let settings: RunSettings = read_json(&folder.run_json)?;
     let ours = settings.seed == def.seed
@@ -118,10 +119,13 @@ fn successes_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<(Vec<bool>, Vec
             def.label(p)
         )));
     }
-    let v = verify_complete(&folder, def.seed, def.range())?;
+    Ok(verify_complete(&folder, def.seed, def.range())?.records)
+}
+
+/// Point `p`'s verified rows as success per trial (in trial order) and outcome counts.
+fn successes_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<(Vec<bool>, Vec<u64>)> {
     let mut outcomes = vec![0u64; Outcome::ALL.len()];
-    let success = v
-        .records
+    let success = records_of(def, dir, p)?
         .iter()
         .map(|r| {
             let i = Outcome::ALL
@@ -133,6 +137,43 @@ fn successes_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<(Vec<bool>, Vec
         })
         .collect();
     Ok((success, outcomes))
+}
+
+/// A trial whose outcome at a value differs from the reference value's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChangedTrial {
+    /// The value (point index).
+    pub value: usize,
+    /// The trial.
+    pub trial: u64,
+    /// Its outcome at the reference value.
+    pub reference_outcome: Outcome,
+    /// Its outcome at this value.
+    pub outcome: Outcome,
+}
+
+/// For every value but the reference, its first `limit` trials whose outcome differs from
+/// the reference value's, in value then trial order.
+pub fn changed_trials(def: &SweepDef, dir: &Path, limit: usize) -> Result<Vec<ChangedTrial>> {
+    let points = def.points();
+    let reference = records_of(def, dir, &points[def.reference])?;
+    let mut out = Vec::new();
+    for p in points.iter().filter(|p| p.index != def.reference) {
+        let rows = records_of(def, dir, p)?;
+        let changed = reference
+            .iter()
+            .zip(&rows)
+            .filter(|(a, b)| a.outcome != b.outcome)
+            .take(limit)
+            .map(|(a, b)| ChangedTrial {
+                value: p.index,
+                trial: b.trial,
+                reference_outcome: a.outcome,
+                outcome: b.outcome,
+            });
+        out.extend(changed);
+    }
+    Ok(out)
 }
 
 /// The header of `sweep.csv`: `value`, the varied fields' paths, `folder`, `trials`,
