@@ -139,9 +139,11 @@ pub enum Culprit {
     },
     /// The arm joint farthest outside its limits (`None`: no joint is, the solve stalled).
     Joint(Option<usize>),
-    /// The link (model index) closest to the table or the cylinder, within the margin.
+    /// The link (model index) nearest the table or the cylinder: of the links within the
+    /// margin, the one whose first shape found within it is nearest (a stand-in for the
+    /// deepest that costs no more than the check).
     Link(usize),
-    /// The closest pair of links (model indices, in pair order) within the margin.
+    /// The first pair of links (model indices, in pair order) found within the margin.
     Pair(usize, usize),
 }
 
@@ -222,7 +224,7 @@ impl<'a> Checker<'a> {
     }
 
     /// The first failed check at arm configuration `q` with fingers at `finger`, if any,
-    /// with the link or pair closest to the obstacle (of those within the margin).
+    /// with the link or pair to blame (see [`Culprit`]).
     ///
     /// Every shape's world AABB, loosened by half the margin, prefilters the exact GJK
     /// distance: two loosened boxes that do not overlap are more than the margin apart.
@@ -257,8 +259,7 @@ impl<'a> Checker<'a> {
                 .iter()
                 .zip(&shapes[i])
                 .filter(|(_, (_, b))| b.intersects(bx))
-                .filter_map(|((_, s), (p, _))| near(p, s, pose, shape, self.margin))
-                .reduce(f32::min)?;
+                .find_map(|((_, s), (p, _))| near(p, s, pose, shape, self.margin))?;
             Some((i, d))
         };
         let closest = |pose: &Pose, bx: &Aabb, shape: &SharedShape, moving_only: bool| {
@@ -281,22 +282,20 @@ impl<'a> Checker<'a> {
             if !ba.intersects(&bb) {
                 return None;
             }
-            let mut best = None;
             for ((_, sa), (pa, xa)) in links[a].shapes.iter().zip(&shapes[a]) {
                 if !xa.intersects(&bb) {
                     continue;
                 }
                 for ((_, sb), (pb, xb)) in links[b].shapes.iter().zip(&shapes[b]) {
-                    if xa.intersects(xb) {
-                        let d = near(pa, sa, pb, sb, self.margin).map(|d| ((a, b), d));
-                        best = closer(best, d);
+                    if xa.intersects(xb) && near(pa, sa, pb, sb, self.margin).is_some() {
+                        return Some((a, b));
                     }
                 }
             }
-            best
+            None
         };
-        let worst = self.robot.self_pairs.iter().map(pair).fold(None, closer);
-        worst.map(|((a, b), _)| (Rejection::SelfCollision, Culprit::Pair(a, b)))
+        let (a, b) = self.robot.self_pairs.iter().find_map(pair)?;
+        Some((Rejection::SelfCollision, Culprit::Pair(a, b)))
     }
 }
 
