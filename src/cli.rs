@@ -307,11 +307,7 @@ fn check_clips(n: Option<usize>) -> Result<usize> {
 fn write_report_and_clips(runs: &[PathBuf], out: &Path, clips: usize) -> Result<()> {
     let (html, info) = crate::analysis::report::page::build_report(runs, clips)?;
     for c in crate::view::clips::write_report_clips(&info, out)? {
-        crate::console::say_line(&format!(
-            "wrote {} ({} bytes)",
-            c.path.display(),
-            c.bytes
-        ));
+        crate::console::say_line(&format!("wrote {} ({} bytes)", c.path.display(), c.bytes));
     }
     crate::analysis::report::page::write_page(&html, info, out)?;
     Ok(())

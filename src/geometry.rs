@@ -265,26 +265,7 @@ fn read_mesh_shapes(
             supported_formats()
         )
     })?;
-    let bytes = std::fs::read(path).map_err(|e| format!("reading mesh: {e}"))?;
-    let loader = rapier3d_meshloader::mesh_loader::Loader::default();
-    let meshes = match format {
-        "stl" => {
-            loader
-                .load_stl_from_slice(&bytes, path)
-                .map_err(|e| format!("reading STL: {e}"))?
-                .meshes
-        }
-        _ => {
-            let mut meshes = Vec::new();
-            for part in obj_objects(&bytes) {
-                let scene = loader
-                    .load_obj_from_slice(part.as_ref(), path)
-                    .map_err(|e| format!("reading OBJ: {e}"))?;
-                meshes.extend(scene.meshes);
-            }
-            meshes
-        }
-    };
+    let meshes = load_meshes(path, format)?;
     let converter = mesh.converter();
     let mut out = Vec::new();
     for m in meshes.iter().filter(|m| !m.faces.is_empty()) {
@@ -306,6 +287,55 @@ fn read_mesh_shapes(
         return Err("the mesh has no faces".into());
     }
     Ok(out)
+}
+
+/// The meshes of an STL or OBJ file (`format` its lower-case extension) as the loader reads
+/// them; an OBJ's `o` objects are read one by one (see [`obj_objects`]).
+fn load_meshes(
+    path: &std::path::Path,
+    format: &str,
+) -> std::result::Result<Vec<rapier3d_meshloader::mesh_loader::Mesh>, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("reading mesh: {e}"))?;
+    let loader = rapier3d_meshloader::mesh_loader::Loader::default();
+    Ok(match format {
+        "stl" => {
+            loader
+                .load_stl_from_slice(&bytes, path)
+                .map_err(|e| format!("reading STL: {e}"))?
+                .meshes
+        }
+        _ => {
+            let mut meshes = Vec::new();
+            for part in obj_objects(&bytes) {
+                let scene = loader
+                    .load_obj_from_slice(part.as_ref(), path)
+                    .map_err(|e| format!("reading OBJ: {e}"))?;
+                meshes.extend(scene.meshes);
+            }
+            meshes
+        }
+    })
+}
+
+/// The triangles of a mesh file (STL or OBJ), vertices scaled by `scale`: every mesh in it
+/// joined into one vertex and one triangle list (for drawing a visual mesh).
+pub fn mesh_triangles(
+    path: &std::path::Path,
+    scale: [f64; 3],
+) -> std::result::Result<(Vec<[f32; 3]>, Vec<[u32; 3]>), String> {
+    let format = mesh_format(path).ok_or("unsupported mesh format")?;
+    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+    for m in load_meshes(path, format)? {
+        let base = vertices.len() as u32;
+        let s = scale.map(|x| x as f32);
+        vertices.extend(
+            m.vertices
+                .iter()
+                .map(|v| [v[0] * s[0], v[1] * s[1], v[2] * s[2]]),
+        );
+        triangles.extend(m.faces.iter().map(|f| f.map(|i| i + base)));
+    }
+    Ok((vertices, triangles))
 }
 
 /// The supported formats as written in messages: `.obj, .stl`.

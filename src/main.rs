@@ -140,7 +140,10 @@ fn run(r: &cli::RunArgs) -> Result<ExitCode, HarnessError> {
         summary_path.display()
     ));
     if r.report {
-        say_line(&format!("wrote {}", cli::run_report(&cfg.out, r.clips.unwrap_or(0))?.display()));
+        say_line(&format!(
+            "wrote {}",
+            cli::run_report(&cfg.out, r.clips.unwrap_or(0))?.display()
+        ));
     }
     Ok(ExitCode::SUCCESS)
 }

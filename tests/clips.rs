@@ -88,14 +88,23 @@ fn dom_of(chromium: &Path, clip: &Path, fragment: &str) -> String {
         &["--dump-dom".into(), "--window-size=1000,700".into()],
     );
     assert!(run.console().is_empty(), "console: {:?}", run.console());
-    assert_eq!(body_attr(&run.stdout, "status"), Some("ready"), "{}", &run.stderr);
+    assert_eq!(
+        body_attr(&run.stdout, "status"),
+        Some("ready"),
+        "{}",
+        &run.stderr
+    );
     assert_eq!(body_attr(&run.stdout, "errors"), Some("0"));
     run.stdout
 }
 
 /// A screenshot of `clip#fragment`.
 fn shot_of(chromium: &Path, clip: &Path, fragment: &str) -> Shot {
-    let name = if fragment.is_empty() { "open" } else { fragment };
+    let name = if fragment.is_empty() {
+        "open"
+    } else {
+        fragment
+    };
     let png = clip.with_extension(format!("{}.png", name.replace(['=', '-'], "_")));
     let run = browser::open(
         chromium,
@@ -123,16 +132,18 @@ fn cylinder_rows(s: &Shot) -> (u32, u32, usize) {
     let px = s.matching(orange);
     let mut rows: Vec<u32> = px.iter().map(|p| p.1).filter(|&y| y < view).collect();
     rows.sort_unstable();
-    let at = |q: f64| rows.get(((rows.len() as f64 - 1.0) * q) as usize).copied().unwrap_or(0);
+    let at = |q: f64| {
+        rows.get(((rows.len() as f64 - 1.0) * q) as usize)
+            .copied()
+            .unwrap_or(0)
+    };
     (at(0.02), at(0.98), rows.len())
 }
 
 /// A successful trial's clip: no console message, and the cylinder drawn higher at the end
-/// of the lift than at the start.
-fn success_clip_lifts(scene_path: &Path, name: &str) {
-    let Some(chromium) = browser::chromium() else {
-        return;
-    };
+/// of the lift than at the start. Returns the clip (None when Chromium is absent).
+fn success_clip_lifts(scene_path: &Path, name: &str) -> Option<(PathBuf, PathBuf)> {
+    let chromium = browser::chromium()?;
     let run = scratch(name).join("run");
     run_trial(scene_path, "dynamic", 0, &run);
     let (clip, _) = view(&run, 0);
@@ -141,25 +152,39 @@ fn success_clip_lifts(scene_path: &Path, name: &str) {
     let size = std::fs::metadata(&clip).unwrap().len();
     assert!(size < 5_000_000, "clip of {size} bytes");
     let dom = dom_of(&chromium, &clip, "at=lift-end");
-    let lift = data["phases"].as_array().unwrap().iter().find(|p| p["name"] == "lift");
+    let lift = data["phases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "lift");
     assert_eq!(
         body_attr(&dom, "frame").map(str::to_string),
         Some(lift.unwrap()["last"].to_string())
     );
     let start = cylinder_rows(&shot_of(&chromium, &clip, "at=pregrasp-start"));
     let end = cylinder_rows(&shot_of(&chromium, &clip, "at=lift-end"));
-    assert!(start.2 > 300 && end.2 > 300, "cylinder pixels {start:?}, {end:?}");
+    assert!(
+        start.2 > 300 && end.2 > 300,
+        "cylinder pixels {start:?}, {end:?}"
+    );
     eprintln!("{name}: cylinder rows (top, bottom, pixels) {start:?} at the start, {end:?} at the end of the lift");
     // 0.1 m of lift is about 50 px in this view.
     assert!(
         end.0 + 25 < start.0 && end.1 + 25 < start.1,
         "the lifted cylinder is drawn higher: rows (top, bottom, pixels) {end:?} at the end of the lift, {start:?} at the start"
     );
+    Some((chromium, clip))
 }
 
 #[test]
 fn default_success_clip_opens_and_shows_the_lift() {
-    success_clip_lifts(&scene("default.toml"), "default-success");
+    if let Some((_, clip)) = success_clip_lifts(&scene("default.toml"), "default-success") {
+        let data = clip_data(&clip);
+        assert_eq!(
+            data["visual_note"], "no visual meshes that load",
+            "the Panda has none"
+        );
+    }
 }
 
 #[test]
@@ -167,7 +192,19 @@ fn ur5e_success_clip_opens_and_shows_the_lift() {
     if shared().is_none() {
         return;
     }
-    success_clip_lifts(&scene("ur5e-2f85.toml"), "ur5e-success");
+    let Some((chromium, clip)) = success_clip_lifts(&scene("ur5e-2f85.toml"), "ur5e-success")
+    else {
+        return;
+    };
+    // The vendor's visual meshes load, thinned, and can be shown instead.
+    let data = clip_data(&clip);
+    let visual = data["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|l| !l["visual"].as_array().unwrap().is_empty());
+    assert!(visual.count() >= 6, "{}", data["visual_note"]);
+    dom_of(&chromium, &clip, "at=lift-end&visual=1");
 }
 
 #[test]
@@ -190,7 +227,11 @@ fn knocked_clip_opens_at_the_knock_and_names_the_link() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|i| data["links"][i.as_u64().unwrap() as usize]["name"].as_str().unwrap())
+        .map(|i| {
+            data["links"][i.as_u64().unwrap() as usize]["name"]
+                .as_str()
+                .unwrap()
+        })
         .collect();
     assert_eq!(blamed, vec![link]);
     // The last frame is the knock, and the clip opens there.
@@ -200,7 +241,10 @@ fn knocked_clip_opens_at_the_knock_and_names_the_link() {
         return;
     };
     let dom = dom_of(&chromium, &run.join("clip-255.html"), "");
-    assert_eq!(body_attr(&dom, "frame"), Some((frames - 1).to_string().as_str()));
+    assert_eq!(
+        body_attr(&dom, "frame"),
+        Some((frames - 1).to_string().as_str())
+    );
     assert!(dom.contains(culprit), "the page names the culprit");
 }
 
@@ -213,21 +257,33 @@ fn no_candidate_clip_of_a_short_cylinder_names_the_link_on_the_table() {
     assert_eq!(data["outcome"], "no_candidate");
     let culprit = data["culprit"].as_str().unwrap();
     assert!(culprit.starts_with("table: panda_link"), "{culprit}");
-    assert!(text.contains("rejected at the pre-grasp pose: table: panda_link"), "{text}");
+    assert!(
+        text.contains("rejected at the pre-grasp pose: table: panda_link"),
+        "{text}"
+    );
     let cands = data["candidates"].as_array().unwrap();
     assert_eq!(cands.len(), 17);
-    assert!(cands.iter().all(|c| c["status"] == "rejected" && !c["links"].as_array().unwrap().is_empty()));
+    assert!(cands
+        .iter()
+        .all(|c| c["status"] == "rejected" && !c["links"].as_array().unwrap().is_empty()));
     let Some(chromium) = browser::chromium() else {
         return;
     };
     // It opens at the first candidate the culprit names, with that link drawn red.
     let first = cands.iter().find(|c| c["text"] == culprit).unwrap();
     let dom = dom_of(&chromium, &clip, "");
-    assert_eq!(body_attr(&dom, "candidate"), Some(first["index"].to_string().as_str()));
+    assert_eq!(
+        body_attr(&dom, "candidate"),
+        Some(first["index"].to_string().as_str())
+    );
     assert!(dom.contains(culprit));
     // The culprit's red (0xd0302a, shaded); rejected candidates are marked magenta.
     let red = shot_of(&chromium, &clip, "").matching(|r, g, b| r > 150 && g < 90 && b < 90);
-    assert!(red.len() > 200, "the culprit link is drawn red: {} px", red.len());
+    assert!(
+        red.len() > 200,
+        "the culprit link is drawn red: {} px",
+        red.len()
+    );
 }
 
 #[test]
@@ -297,7 +353,10 @@ fn bad_view_and_clips_arguments_exit_2_and_keep_the_files() {
             &arg(view),
         ])
     };
-    assert_bad_input(&replay(&run.join("trials.csv")), &["--view", "trials.csv", "refusing"]);
+    assert_bad_input(
+        &replay(&run.join("trials.csv")),
+        &["--view", "trials.csv", "refusing"],
+    );
     assert_eq!(std::fs::read(run.join("trials.csv")).unwrap(), csv);
     let other = run.join("notes.html");
     std::fs::write(&other, "my notes").unwrap();
@@ -308,7 +367,17 @@ fn bad_view_and_clips_arguments_exit_2_and_keep_the_files() {
     assert_eq!(replay(&clip).status.code(), Some(0));
     let o = harness(&["report", &arg(&run), "--clips", "21"]);
     assert_bad_input(&o, &["--clips", "at most 20"]);
-    let o = harness(&["--trials", "3", "--mode", "kinematic", "--out", &arg(&run.join("x")), "--report", "--clips", "99"]);
+    let o = harness(&[
+        "--trials",
+        "3",
+        "--mode",
+        "kinematic",
+        "--out",
+        &arg(&run.join("x")),
+        "--report",
+        "--clips",
+        "99",
+    ]);
     assert_bad_input(&o, &["--clips"]);
     assert!(!run.join("x").exists(), "checked before the run starts");
 }
@@ -340,12 +409,23 @@ fn sweep_report_links_clips_of_trials_that_changed_outcome() {
         .skip(1)
         .map(|s| &s[..s.find('"').unwrap()])
         .collect();
-    assert_eq!(links.len(), 4, "two changed trials, each at both values: {links:?}");
+    assert_eq!(
+        links.len(),
+        4,
+        "two changed trials, each at both values: {links:?}"
+    );
     for l in &links {
         let data = clip_data(&out.join(l));
         let trial = data["trial"].as_u64().unwrap();
-        let want = if l.starts_with("clips/value000") { "success" } else { "no_candidate" };
+        let want = if l.starts_with("clips/value000") {
+            "success"
+        } else {
+            "no_candidate"
+        };
         assert!(l.ends_with(&format!("-trial-{trial}.html")), "{l}");
-        assert_eq!(data["outcome"], want, "{l}: a 30 mm margin rejects what 5 mm accepts");
+        assert_eq!(
+            data["outcome"], want,
+            "{l}: a 30 mm margin rejects what 5 mm accepts"
+        );
     }
 }

@@ -175,7 +175,12 @@ impl CylinderAt {
 
     /// The distance (m, 0 when touching or overlapping) from the shapes of `link` placed at
     /// `link_pose` (`None` for a link without shapes).
-    pub fn distance(&self, robot: &RobotModel, link: usize, link_pose: &Isometry3<f64>) -> Option<f64> {
+    pub fn distance(
+        &self,
+        robot: &RobotModel,
+        link: usize,
+        link_pose: &Isometry3<f64>,
+    ) -> Option<f64> {
         let lp = to_pose(link_pose);
         robot.links[link]
             .shapes

@@ -360,7 +360,12 @@ impl RobotModel {
         self.arm_limits.len()
     }
 
-    fn joint_transform(link: &LinkModel, q: &[f64], g: f64, measured: Option<f64>) -> Isometry3<f64> {
+    fn joint_transform(
+        link: &LinkModel,
+        q: &[f64],
+        g: f64,
+        measured: Option<f64>,
+    ) -> Isometry3<f64> {
         let value = match link.drive {
             Drive::None => return link.origin,
             Drive::Arm(i) => q[i],

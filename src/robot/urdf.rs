@@ -74,8 +74,8 @@ pub fn read_urdf_with(path: &Path, package_paths: &[PathBuf]) -> Result<urdf_rs:
 
 /// Parses URDF text as if read from `path` (mesh URIs resolve against its folder). A
 /// collision mesh that is not found, or not in a supported format
-/// ([`crate::geometry::MESH_FORMATS`]), is an error; visual meshes are never used, so one
-/// that is not found or not readable is left as written.
+/// ([`crate::geometry::MESH_FORMATS`]), is an error; visual meshes are only drawn in clips,
+/// so one that is not found or not readable is left as written (and left out of clips).
 pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     parse_urdf_with(text, path, &[])
 }

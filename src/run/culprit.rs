@@ -26,7 +26,10 @@ use crate::sim::evidence::{Evidence, Touch};
 
 /// The two words that name a culprit text (`reason: subject`): what the summary counts.
 pub fn key(text: &str) -> String {
-    text.split_whitespace().take(2).collect::<Vec<_>>().join(" ")
+    text.split_whitespace()
+        .take(2)
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// A rejected candidate's culprit: `table: LINK`, `self: LINK–LINK`, `limits: JOINT`, ...
@@ -145,13 +148,17 @@ impl DynamicCase<'_> {
     /// `reach: JOINT 3.1 deg off` (mm for a prismatic joint).
     fn reach_text(&self) -> Option<String> {
         let (j, lag) = self.evidence.lag?;
-        let prismatic = self.robot.links[self.robot.arm_joint_links[j]].kind == JointKind::Prismatic;
+        let prismatic =
+            self.robot.links[self.robot.arm_joint_links[j]].kind == JointKind::Prismatic;
         let (v, unit) = if prismatic {
             (lag * 1000.0, "mm")
         } else {
             (lag.to_degrees(), "deg")
         };
-        Some(format!("reach: {} {v:.1} {unit} off", self.robot.arm_joint_names[j]))
+        Some(format!(
+            "reach: {} {v:.1} {unit} off",
+            self.robot.arm_joint_names[j]
+        ))
     }
 
     /// `miss: PAD 3.4 mm` or `miss: both 2.1 mm, 5.0 mm`.
@@ -265,7 +272,10 @@ mod tests {
     fn keys_are_the_first_two_words() {
         assert_eq!(key("table: panda_hand"), "table: panda_hand");
         assert_eq!(key("ik: residual 3.2 mm, 0.10 deg"), "ik: residual");
-        assert_eq!(key("touch: panda_hand at 1.734 s (approach)"), "touch: panda_hand");
+        assert_eq!(
+            key("touch: panda_hand at 1.734 s (approach)"),
+            "touch: panda_hand"
+        );
         assert_eq!(key("slip: lift 62 mm < 80 mm"), "slip: lift");
     }
 

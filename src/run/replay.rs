@@ -168,7 +168,9 @@ fn account(
             .unwrap_or_default()
     );
     if let Some(c) = &r.culprit {
-        let step = r.culprit_step.map_or(String::new(), |s| format!(" (step {s})"));
+        let step = r
+            .culprit_step
+            .map_or(String::new(), |s| format!(" (step {s})"));
         let _ = writeln!(t, "culprit: {c}{step}");
     }
     t

@@ -135,7 +135,11 @@ impl Tally {
         if let Some(c) = &r.culprit {
             *self.culprits.entry(culprit::key(c)).or_default() += 1;
         }
-        for (k, n) in r.rejected_by.iter().flat_map(|c| culprit::parse_rejected_by(c)) {
+        for (k, n) in r
+            .rejected_by
+            .iter()
+            .flat_map(|c| culprit::parse_rejected_by(c))
+        {
             *self.rejection_culprits.entry(k.to_string()).or_default() += n;
         }
     }

@@ -744,7 +744,12 @@ impl<'a> TrialRun<'a> {
         let goal = &self.plan.pregrasp_tcp;
         let e = (self.st.tcp.translation.vector - goal.translation.vector).norm();
         let a = rot_angle_deg(&self.st.tcp.rotation, &goal.rotation);
-        let lags = self.st.q.iter().zip(&self.plan.pregrasp).map(|(q, r)| (q - r).abs());
+        let lags = self
+            .st
+            .q
+            .iter()
+            .zip(&self.plan.pregrasp)
+            .map(|(q, r)| (q - r).abs());
         self.ev.lag = lags.enumerate().max_by(|a, b| a.1.total_cmp(&b.1));
         self.cols.reach_err = Some(e);
         self.cols.reach_rot_err = Some(a);

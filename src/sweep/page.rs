@@ -89,7 +89,12 @@ fn clip_file(value: usize, trial: u64) -> String {
 }
 
 /// Writes the clips of the changed trials, at their value and at the reference value.
-fn write_changed_clips(def: &SweepDef, dir: &Path, out: &Path, changed: &[ChangedTrial]) -> Result<()> {
+fn write_changed_clips(
+    def: &SweepDef,
+    dir: &Path,
+    out: &Path,
+    changed: &[ChangedTrial],
+) -> Result<()> {
     let folder = out.parent().unwrap_or(Path::new("."));
     if !changed.is_empty() {
         let clips = folder.join("clips");
@@ -124,7 +129,9 @@ fn changed_table(def: &SweepDef, changed: &[ChangedTrial]) -> String {
         );
     }
     if changed.is_empty() {
-        h.push_str("<tr><td colspan=\"5\">none: every trial has the reference value's outcome</td></tr>\n");
+        h.push_str(
+            "<tr><td colspan=\"5\">none: every trial has the reference value's outcome</td></tr>\n",
+        );
     }
     h.push_str("</table>\n");
     h

@@ -1,7 +1,7 @@
 // A grasp-harness clip: builds the three.js scene from the embedded data (world z up,
 // metres), then plays the recorded frames. The URL fragment picks what is shown first:
 // #step=N (the first frame at or after step N), #frame=N, #at=PHASE-start|PHASE-end,
-// #at=decided, #candidate=K; without one the clip opens at the decided frame (dynamic
+// #at=decided, #candidate=K (and &visual=1 for the visual meshes); without one the clip opens at the decided frame (dynamic
 // trials) or at the candidate the culprit names (trials that were not simulated).
 (function () {
   'use strict';
@@ -113,10 +113,19 @@
     pose(mesh, s.p, 0);
     return mesh;
   };
+  const visualMaterial = lambert(0x9aa0a8);
+  const collisionGroups = [], visualGroups = [];
   const links = D.links.map((l) => {
     const group = new THREE.Group();
     const material = lambert(l.pad ? COLORS.pad : COLORS.arm);
-    l.shapes.forEach((s) => group.add(shapeMesh(s, material)));
+    const collision = new THREE.Group(), visual = new THREE.Group();
+    l.shapes.forEach((s) => collision.add(shapeMesh(s, material)));
+    l.visual.forEach((s) => visual.add(shapeMesh(s, visualMaterial)));
+    visual.visible = false;
+    group.add(collision);
+    group.add(visual);
+    collisionGroups.push(collision);
+    visualGroups.push(visual);
     group.userData = { material: material, base: l.pad ? COLORS.pad : COLORS.arm };
     scene.add(group);
     return group;
@@ -151,6 +160,18 @@
   info.appendChild(el('h1', {}, D.title));
   info.appendChild(el('div', {}, 'scene ' + D.scene + ' \u00b7 ' + D.mode + ' \u00b7 seed ' + D.seed));
   if (D.culprit) info.appendChild(el('div', { class: 'culprit', id: 'culprit' }, D.culprit));
+  if (D.links.some((l) => l.visual.length)) {
+    const label = el('label', { title: D.visual_note });
+    const box = el('input', { type: 'checkbox', id: 'visual' });
+    label.appendChild(box);
+    label.appendChild(document.createTextNode(' visual meshes (the checks and the physics use the collision shapes)'));
+    box.addEventListener('change', () => {
+      visualGroups.forEach((g) => (g.visible = box.checked));
+      collisionGroups.forEach((g) => (g.visible = !box.checked));
+      render();
+    });
+    info.appendChild(label);
+  }
   const replay = el('div', {});
   replay.appendChild(el('code', {}, D.replay));
   info.appendChild(replay);
@@ -354,6 +375,11 @@
     return () => { setLinks(D.home); render(); };
   };
   resize();
+  const visualBox = document.getElementById('visual');
+  if (visualBox && new URLSearchParams(location.hash.slice(1)).get('visual') === '1') {
+    visualBox.checked = true;
+    visualBox.dispatchEvent(new Event('change'));
+  }
   opening()();
   const errors = document.getElementById('errors');
   errors.textContent = window.clipErrors.join('\n');

@@ -36,10 +36,19 @@ pub fn check_clip_path(dir: &Path, path: &Path) -> Result<()> {
 
 /// Refuses a clip path that names one of the run's own files (whatever they hold now).
 fn not_a_run_file(dir: &Path, path: &Path) -> Result<()> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or_default();
     let same_dir = path
         .parent()
-        .map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p })
+        .map(|p| {
+            if p.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                p
+            }
+        })
         .and_then(|p| p.canonicalize().ok())
         .zip(dir.canonicalize().ok())
         .is_some_and(|(a, b)| a == b);
@@ -61,7 +70,12 @@ fn not_a_run_file(dir: &Path, path: &Path) -> Result<()> {
 pub fn write_replayed(rep: &Replay, dir: &Path, k: u64, path: &Path) -> Result<ClipWritten> {
     not_a_run_file(dir, path)?;
     let start = Instant::now();
-    let data = clip_data(&rep.context, &rep.detail, &rep.samples, replay_command(dir, k));
+    let data = clip_data(
+        &rep.context,
+        &rep.detail,
+        &rep.samples,
+        replay_command(dir, k),
+    );
     let bytes = write_clip(path, &data)?;
     Ok(ClipWritten {
         path: path.to_path_buf(),

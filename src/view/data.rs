@@ -16,6 +16,7 @@ use crate::run::culprit::{candidate_text, far_pads, lost_pad, touching_link};
 use crate::run::trial::{TrialContext, TrialDetail};
 use crate::sim::simulate::StepSample;
 use crate::view::shapes::{clip_shapes, pose7, round, ClipShape};
+use crate::view::visual::visuals;
 
 /// One link drawn in the clip.
 #[derive(Debug, Serialize)]
@@ -26,6 +27,8 @@ pub struct ClipLink {
     pub pad: bool,
     /// Its collision shapes.
     pub shapes: Vec<ClipShape>,
+    /// Its visual meshes, thinned (empty when the robot's do not load or are too many).
+    pub visual: Vec<ClipShape>,
 }
 
 /// The simulated frames: one per physics step recorded by the trace.
@@ -125,6 +128,8 @@ pub struct ClipData {
     pub circle: Vec<[f64; 3]>,
     /// The links drawn (those with shapes).
     pub links: Vec<ClipLink>,
+    /// What became of the visual meshes.
+    pub visual_note: String,
     /// The arm at home (link poses as in [`Frames::links`]).
     pub home: Vec<f64>,
     /// The simulated frames (empty when the trial was not simulated).
@@ -171,10 +176,14 @@ impl LinkMap {
     }
 }
 
-fn links_of(robot: &RobotModel, map: &LinkMap) -> Vec<ClipLink> {
-    map.drawn
+fn links_of(robot: &RobotModel, map: &LinkMap) -> (Vec<ClipLink>, String) {
+    let (mut visuals, note) = visuals(robot, &map.drawn);
+    visuals.resize_with(map.drawn.len(), Vec::new);
+    let links = map
+        .drawn
         .iter()
-        .map(|&m| {
+        .zip(visuals)
+        .map(|(&m, visual)| {
             let l = &robot.links[m];
             let mut shapes = Vec::new();
             for (pose, s) in &l.shapes {
@@ -184,9 +193,11 @@ fn links_of(robot: &RobotModel, map: &LinkMap) -> Vec<ClipLink> {
                 name: l.name.clone(),
                 pad: robot.gripper.pads.contains(&m),
                 shapes,
+                visual,
             }
         })
-        .collect()
+        .collect();
+    (links, note)
 }
 
 /// The frames of a simulated trial from its trace.
@@ -202,7 +213,10 @@ fn frames_of(robot: &RobotModel, map: &LinkMap, cyl: &Cylinder, samples: &[StepS
         let at = CylinderAt::new(&s.cylinder, cyl.radius, cyl.height);
         let pad = |k: usize| {
             let l = robot.gripper.pads[k];
-            round(at.distance(robot, l, &poses[l]).unwrap_or(f64::NAN) * 1000.0, 1)
+            round(
+                at.distance(robot, l, &poses[l]).unwrap_or(f64::NAN) * 1000.0,
+                1,
+            )
         };
         f.pads.push([pad(0), pad(1)]);
         let c = Point3::from(s.cylinder.translation.vector);
@@ -239,7 +253,12 @@ fn blamed(robot: &RobotModel, c: &Culprit) -> Vec<usize> {
     }
 }
 
-fn candidates_of(ctx: &TrialContext, map: &LinkMap, cyl: &Cylinder, sw: &SweepResult) -> Vec<ClipCandidate> {
+fn candidates_of(
+    ctx: &TrialContext,
+    map: &LinkMap,
+    cyl: &Cylinder,
+    sw: &SweepResult,
+) -> Vec<ClipCandidate> {
     let robot = &ctx.robot;
     let Ok(cands) = candidates_from_base(robot, cyl, &ctx.scene.sweep) else {
         return Vec::new();
@@ -254,7 +273,11 @@ fn candidates_of(ctx: &TrialContext, map: &LinkMap, cyl: &Cylinder, sw: &SweepRe
                 kind: c.kind.as_str(),
                 theta_deg: round(c.theta.to_degrees(), 2),
                 standoff: c.standoff,
-                tcp: [round(c.position.x, 4), round(c.position.y, 4), round(c.position.z, 4)],
+                tcp: [
+                    round(c.position.x, 4),
+                    round(c.position.y, 4),
+                    round(c.position.z, 4),
+                ],
                 ee_z: [round(z.x, 4), round(z.y, 4), round(z.z, 4)],
                 status: "untried",
                 text: String::new(),
@@ -268,7 +291,8 @@ fn candidates_of(ctx: &TrialContext, map: &LinkMap, cyl: &Cylinder, sw: &SweepRe
                 out.pose = if r.at_grasp { "grasp" } else { "pre-grasp" };
                 out.links = map.poses(robot, &r.q, open);
                 out.culprit_links = map.clip(blamed(robot, &r.culprit));
-            } else if let Some((_, pre, _)) = sw.accepted.as_ref().filter(|a| a.0.index == c.index) {
+            } else if let Some((_, pre, _)) = sw.accepted.as_ref().filter(|a| a.0.index == c.index)
+            {
                 out.status = "accepted";
                 out.pose = "pre-grasp";
                 out.links = map.poses(robot, &pre.q, open);
@@ -328,7 +352,10 @@ pub fn clip_data(
     let map = LinkMap::new(robot);
     let cyl = &detail.cylinder;
     let r = &detail.record;
-    let decided = detail.dynamic.as_ref().map_or(0, |d| d.evidence.decided_step);
+    let decided = detail
+        .dynamic
+        .as_ref()
+        .map_or(0, |d| d.evidence.decided_step);
     let decided_frame = samples
         .iter()
         .position(|s| s.step >= decided)
@@ -339,13 +366,9 @@ pub fn clip_data(
     );
     let t = &scene.table;
     let thr = &scene.outcome;
+    let (links, visual_note) = links_of(robot, &map);
     ClipData {
-        title: format!(
-            "{} trial {}: {}",
-            scene.name,
-            r.trial,
-            r.outcome.as_str()
-        ),
+        title: format!("{} trial {}: {}", scene.name, r.trial, r.outcome.as_str()),
         scene: scene.name.clone(),
         mode: ctx.mode().as_str(),
         seed: ctx.seed,
@@ -362,7 +385,8 @@ pub fn clip_data(
         cylinder: [cyl.radius, cyl.height],
         cylinder_start: pose7(&start),
         circle: circle_of(cyl, scene.sweep.standoff),
-        links: links_of(robot, &map),
+        links,
+        visual_note,
         home: map.poses(robot, &robot.home, robot.gripper.open),
         frames: frames_of(robot, &map, cyl, samples),
         phases: phases_of(samples),

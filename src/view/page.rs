@@ -33,8 +33,8 @@ fn esc(s: &str) -> String {
 
 /// The clip page of `data`.
 pub fn clip_html(data: &ClipData) -> Result<String> {
-    let json = serde_json::to_string(data)
-        .map_err(|e| HarnessError::Run(format!("clip data: {e}")))?;
+    let json =
+        serde_json::to_string(data).map_err(|e| HarnessError::Run(format!("clip data: {e}")))?;
     let licence = THREE_LICENSE.replace("*/", "* /");
     Ok(format!(
         "{CLIP_MARK}\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>{title}</title>\n<style>{CLIP_CSS}</style>\n\

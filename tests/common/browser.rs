@@ -30,7 +30,10 @@ pub struct BrowserRun {
 impl BrowserRun {
     /// The page's console messages (any message counts: a clip logs nothing when all is well).
     pub fn console(&self) -> Vec<&str> {
-        self.stderr.lines().filter(|l| l.contains(":CONSOLE")).collect()
+        self.stderr
+            .lines()
+            .filter(|l| l.contains(":CONSOLE"))
+            .collect()
     }
 }
 

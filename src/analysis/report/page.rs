@@ -238,8 +238,16 @@ impl Page<'_> {
                 ("failed trials", &d.tally.culprits),
                 ("rejected candidates", &d.tally.rejection_culprits),
             ] {
-                let label = if runs { format!("{}: ", m.title()) } else { String::new() };
-                let _ = write!(h, "<table><tr><th colspan=\"3\">{}{title}</th></tr>\n", esc(&label));
+                let label = if runs {
+                    format!("{}: ", m.title())
+                } else {
+                    String::new()
+                };
+                let _ = write!(
+                    h,
+                    "<table><tr><th colspan=\"3\">{}{title}</th></tr>\n",
+                    esc(&label)
+                );
                 let total: u64 = counts.values().sum();
                 let v = by_frequency(counts);
                 for (k, n) in v.iter().take(15) {
