@@ -317,12 +317,15 @@ fn load_meshes(
     })
 }
 
+/// A triangle mesh: vertices and triangles (three vertex indices each).
+pub type Triangles = (Vec<[f32; 3]>, Vec<[u32; 3]>);
+
 /// The triangles of a mesh file (STL or OBJ), vertices scaled by `scale`: every mesh in it
 /// joined into one vertex and one triangle list (for drawing a visual mesh).
 pub fn mesh_triangles(
     path: &std::path::Path,
     scale: [f64; 3],
-) -> std::result::Result<(Vec<[f32; 3]>, Vec<[u32; 3]>), String> {
+) -> std::result::Result<Triangles, String> {
     let format = mesh_format(path).ok_or("unsupported mesh format")?;
     let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
     for m in load_meshes(path, format)? {

@@ -83,6 +83,18 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// Writes `text` to `path` atomically: [`temp_path`], then renamed over the target; an
+/// error names `path` and `what` was written (e.g. `writing report`).
+pub fn write_text_atomic(path: &Path, text: &str, what: &str) -> Result<()> {
+    let tmp = temp_path(path);
+    std::fs::write(&tmp, text.as_bytes())
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            HarnessError::io(path, what, e)
+        })
+}
+
 /// Writes `value` as pretty JSON to `path` atomically: [`temp_path`], flushed and synced,
 /// then renamed over the target.
 pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {

@@ -44,13 +44,7 @@ pub fn write_sweep_report(dir: &Path, out: &Path, clips: usize) -> Result<()> {
         let body = html.len() - "</body>\n</html>\n".len();
         html.insert_str(body, &changed_table(&def, &changed));
     }
-    let tmp = crate::run::files::temp_path(out);
-    std::fs::write(&tmp, html)
-        .and_then(|_| std::fs::rename(&tmp, out))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            HarnessError::io(out, "writing report", e)
-        })
+    crate::run::files::write_text_atomic(out, &html, "writing report")
 }
 
 /// The HTML of the sweep page.

@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
+use crate::run::files::write_text_atomic;
 use crate::view::data::ClipData;
 
 /// The first line of every clip: how a file is recognised as one (and may be replaced).
@@ -75,12 +76,6 @@ pub fn may_write(path: &Path) -> Result<()> {
 pub fn write_clip(path: &Path, data: &ClipData) -> Result<u64> {
     may_write(path)?;
     let html = clip_html(data)?;
-    let tmp = path.with_extension("html.tmp");
-    std::fs::write(&tmp, html.as_bytes())
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            HarnessError::io(path, "writing clip", e)
-        })?;
+    write_text_atomic(path, &html, "writing clip")?;
     Ok(html.len() as u64)
 }

@@ -32,8 +32,8 @@ pub fn thin(
                 (sums.len() - 1) as u32
             });
             let s = &mut sums[i as usize];
-            for k in 0..3 {
-                s.0[k] += v[k] as f64;
+            for (sum, x) in s.0.iter_mut().zip(v) {
+                *sum += *x as f64;
             }
             s.1 += 1.0;
             i

@@ -13,6 +13,7 @@ use crate::analysis::report::plots::{outcome_color, Figure};
 use crate::analysis::report::rates::rate_figure;
 use crate::analysis::report::run_folder::RunMeta;
 use crate::error::{HarnessError, Result};
+use crate::run::files::write_text_atomic;
 use crate::run::summary::{by_frequency, wilson, VERSION, Z95};
 
 /// The default output file: `report.html` in the first run's folder.
@@ -30,13 +31,7 @@ pub fn write_report(runs: &[PathBuf], out: &Path) -> Result<ReportInfo> {
 /// Writes a built report page to `out` atomically (a temporary file beside it, then
 /// renamed); returns `info` with `path` set.
 pub fn write_page(html: &str, mut info: ReportInfo, out: &Path) -> Result<ReportInfo> {
-    let tmp = out.with_extension("html.tmp");
-    std::fs::write(&tmp, html.as_bytes())
-        .and_then(|_| std::fs::rename(&tmp, out))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            HarnessError::io(out, "writing report", e)
-        })?;
+    write_text_atomic(out, html, "writing report")?;
     info.path = Some(out.to_path_buf());
     Ok(info)
 }
@@ -243,9 +238,9 @@ impl Page<'_> {
                 } else {
                     String::new()
                 };
-                let _ = write!(
+                let _ = writeln!(
                     h,
-                    "<table><tr><th colspan=\"3\">{}{title}</th></tr>\n",
+                    "<table><tr><th colspan=\"3\">{}{title}</th></tr>",
                     esc(&label)
                 );
                 let total: u64 = counts.values().sum();
