@@ -139,11 +139,11 @@ pub enum Culprit {
     },
     /// The arm joint farthest outside its limits (`None`: no joint is, the solve stalled).
     Joint(Option<usize>),
-    /// The link (model index) nearest the table or the cylinder: of the links within the
-    /// margin, the one whose first shape found within it is nearest (a stand-in for the
-    /// deepest that costs no more than the check).
+    /// The link (model index) closest to the table or the cylinder, of those within the
+    /// margin.
     Link(usize),
-    /// The first pair of links (model indices, in pair order) found within the margin.
+    /// The first pair of links (model indices, in pair order) found within the margin (the
+    /// closest pair would cost a third more time per kinematic trial).
     Pair(usize, usize),
 }
 
@@ -264,7 +264,8 @@ impl<'a> Checker<'a> {
                 .iter()
                 .zip(&shapes[i])
                 .filter(|(_, (_, b))| b.intersects(bx))
-                .find_map(|((_, s), (p, _))| near(p, s, pose, shape, self.margin))?;
+                .filter_map(|((_, s), (p, _))| near(p, s, pose, shape, self.margin))
+                .reduce(f32::min)?;
             Some((i, d))
         };
         let closest = |pose: &Pose, bx: &Aabb, shape: &SharedShape, moving_only: bool| {
