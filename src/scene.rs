@@ -9,16 +9,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{one_line, HarnessError, Result};
 use crate::grasp::acceptance::AcceptanceConfig;
+use crate::grasp::candidates::SweepConfig;
 use crate::grasp::sampling::{CylinderConfig, TableConfig};
 use crate::grasp::seed::SweepParams;
-use crate::grasp::sweep::SweepConfig;
 use crate::robot::gripper::GripperConfig;
 use crate::robot::ik::IkParams;
 use crate::robot::model::{RobotConfig, RobotFiles};
-use crate::sim::motion::MotionConfig;
+use crate::run::fault::FaultConfig;
+use crate::sim::motion::{MotionConfig, PlanConfig};
 use crate::sim::robust::RobustConfig;
 use crate::sim::settings::PhysicsSettings;
-use crate::sim::simulate::Thresholds;
+use crate::sim::simulate::{SimConfig, Thresholds};
+use crate::sim::world::WorldSpec;
 
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
@@ -55,6 +57,13 @@ pub struct Scene {
     pub outcome: OutcomeConfig,
     /// Physics of dynamic trials.
     pub physics: PhysicsSettings,
+    /// A deliberate fault on chosen trials, for testing the regression gate (optional;
+    /// absent = off, and then nothing changes).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::run::fault::FaultConfig::is_off"
+    )]
+    pub fault: FaultConfig,
 }
 
 /// A scene as loaded: the parsed fields plus where it came from and what was overridden.
@@ -79,6 +88,37 @@ impl Scene {
             acceptance: &self.acceptance,
             table: &self.table,
         }
+    }
+
+    /// The sections the motion plan of a dynamic trial reads.
+    pub fn plan_config(&self) -> PlanConfig<'_> {
+        PlanConfig {
+            motion: &self.motion,
+            robustness: &self.robustness,
+            ik: &self.ik,
+        }
+    }
+
+    /// The sections the simulation of a dynamic trial reads.
+    pub fn sim_config(&self) -> SimConfig<'_> {
+        SimConfig {
+            world: WorldSpec {
+                physics: &self.physics,
+                table: &self.table,
+                cylinder_friction: self.cylinder.friction,
+            },
+            motion: &self.motion,
+            thresholds: &self.outcome,
+        }
+    }
+}
+
+impl std::ops::Deref for LoadedScene {
+    type Target = Scene;
+
+    /// The scene's fields.
+    fn deref(&self) -> &Scene {
+        &self.scene
     }
 }
 
@@ -129,6 +169,22 @@ fn scene_err(path: &Path, message: impl Into<String>) -> HarnessError {
 }
 
 /// Reads, overrides, parses and validates a scene file.
+///
+/// ```
+/// let s = grasp_harness::scene::load(
+///     "scenes/default.toml".as_ref(),
+///     &["physics.finger_friction=0.5".to_string()],
+/// )?;
+/// assert_eq!(s.physics.finger_friction, 0.5);
+/// assert_eq!(s.overrides, ["physics.finger_friction=0.5"]);
+/// let set = ["physics.arm_friction=-1".to_string()];
+/// let bad = grasp_harness::scene::load("scenes/default.toml".as_ref(), &set).unwrap_err();
+/// assert_eq!(
+///     bad.to_string(),
+///     "scenes/default.toml: physics.arm_friction: must be a finite number >= 0, got -1"
+/// );
+/// # Ok::<(), grasp_harness::error::HarnessError>(())
+/// ```
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene> {
     let text =
         std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading scene", e))?;
@@ -294,15 +350,9 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.motion.validate()?;
     s.robustness.validate()?;
     s.outcome.validate()?;
+    s.fault.validate()?;
     check_step_count(&s.motion, &s.physics)?;
-    s.physics.validate().map_err(|m| {
-        if m.starts_with("physics.") {
-            m
-        } else {
-            format!("physics.{m}")
-        }
-    })?;
-    Ok(())
+    s.physics.validate()
 }
 
 /// Fewest arm joints that can reach a 6-D grasp pose.

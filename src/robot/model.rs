@@ -14,7 +14,7 @@ use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
-use crate::error::Result;
+use crate::error::{HarnessError, Result};
 use crate::geometry::MeshCollision;
 use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
 use crate::robot::urdf::{read_urdf_with, urdf_err, UrdfIndex};
@@ -99,12 +99,18 @@ impl RobotConfig {
     }
 }
 
-/// The isometry of a URDF-style translation and roll-pitch-yaw.
+/// The isometry of a URDF-style translation and roll-pitch-yaw. URDF rpy is fixed-axis
+/// roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
 pub fn xyz_rpy(xyz: &[f64; 3], rpy: &[f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(xyz[0], xyz[1], xyz[2]),
         UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
     )
+}
+
+/// The isometry of a URDF `<origin>` ([`xyz_rpy`]).
+pub fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    xyz_rpy(&p.xyz.0, &p.rpy.0)
 }
 
 /// How a joint moves.
@@ -245,12 +251,6 @@ pub struct RobotModel {
     /// How collision meshes became shapes (`robot.mesh_collision`); the physics arm
     /// converts them the same way.
     pub mesh_collision: MeshCollision,
-}
-
-fn pose_of(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    // URDF rpy is fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
-    let rot = UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
-    Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), rot)
 }
 
 /// Where the robot's files are: the arm URDF, and a separate gripper URDF if there is one.
@@ -698,7 +698,7 @@ fn build_links(
             link.axis = joint_axis(j, link.kind, path)?;
             link.parent = Some(model_of[index.link(&j.parent.link).expect("checked links")]);
             link.joint_name = Some(j.name.clone());
-            link.origin = pose_of(&j.origin);
+            link.origin = urdf_pose(&j.origin);
         }
         links.push(link);
     }
@@ -812,23 +812,17 @@ fn joint_limits(j: &urdf_rs::Joint, path: &Path) -> Result<JointLimits> {
 fn check_home(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Result<()> {
     for (i, (q, l)) in cfg.home.iter().zip(arm_limits).enumerate() {
         if *q < l.lower || *q > l.upper {
-            return Err(urdf_err(
-                path,
-                format!(
-                    "robot.home[{i}] = {q} is outside joint `{}` limits [{}, {}]",
-                    cfg.arm_joints[i], l.lower, l.upper
-                ),
-            ));
+            return Err(HarnessError::HomeOutsideLimits {
+                file: path.to_path_buf(),
+                index: i,
+                value: *q,
+                joint: cfg.arm_joints[i].clone(),
+                lower: l.lower,
+                upper: l.upper,
+            });
         }
     }
     Ok(())
-}
-
-/// Whether `e` is the loader's "home outside the joint limits" error (from the check in
-/// [`RobotModel::from_urdf`]), which `grasp-harness robot` reports as a problem.
-pub fn is_home_outside_limits(e: &crate::error::HarnessError) -> bool {
-    matches!(e, crate::error::HarnessError::Urdf { message, .. }
-        if message.starts_with("robot.home[") && message.contains(" is outside joint `"))
 }
 
 /// Every arm joint has a finite effort limit > 0 (the physics motor's max force).

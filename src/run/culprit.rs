@@ -16,8 +16,8 @@
 use std::fmt::Write as _;
 
 use crate::grasp::acceptance::{nearest_link, Culprit, CylinderAt};
+use crate::grasp::candidates::{RejectedCandidate, SweepResult};
 use crate::grasp::sampling::Cylinder;
-use crate::grasp::sweep::{RejectedCandidate, SweepResult};
 use crate::outcome::Outcome;
 use crate::robot::model::{JointKind, RobotModel};
 use crate::run::record::TrialRecord;

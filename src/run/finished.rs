@@ -4,26 +4,37 @@
 
 use std::path::Path;
 
-use crate::error::{HarnessError, Result};
+use crate::error::{FolderProblem, HarnessError, Result};
+use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
 use crate::run::inputs::check_inputs;
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
 use crate::run::verify::verify_complete;
 
-/// The settings of the finished whole run in `dir` and its summary counted from its rows.
+/// A finished whole run as `check` judges it.
+pub struct FinishedRun {
+    /// Its `run.json`.
+    pub settings: RunSettings,
+    /// Its `summary.json` with the counts recounted from the verified rows.
+    pub summary: Summary,
+    /// Each trial's outcome, in trial order (from the verified rows).
+    pub outcomes: Vec<Outcome>,
+}
+
+/// The settings of the finished whole run in `dir`, its summary counted from its rows and
+/// its outcomes.
 ///
 /// Refuses a shard folder, a run whose recorded input files changed, and rows that do not
 /// verify as exactly the run's trials.
-pub fn finished_run(dir: &Path) -> Result<(RunSettings, Summary)> {
+pub fn finished_run(dir: &Path) -> Result<FinishedRun> {
     let folder = RunFolder::new(dir);
     let settings: RunSettings = read_json(&folder.run_json)?;
     if let Some(s) = settings.shard {
-        return Err(HarnessError::Run(format!(
-            "{}: holds shard {} of a run; only whole runs are judged: merge the shards first",
-            dir.display(),
-            s.label()
-        )));
+        return Err(HarnessError::Folder {
+            dir: dir.to_path_buf(),
+            problem: FolderProblem::Shard { shard: s.label() },
+        });
     }
     check_inputs(&settings.inputs)?;
     let v = verify_complete(&folder, settings.seed, 0..settings.trials)?;
@@ -38,5 +49,9 @@ pub fn finished_run(dir: &Path) -> Result<(RunSettings, Summary)> {
     summary.overrides = settings.overrides.clone();
     summary.set_tally(&tally);
     summary.complete = true;
-    Ok((settings, summary))
+    Ok(FinishedRun {
+        outcomes: v.records.iter().map(|r| r.outcome).collect(),
+        settings,
+        summary,
+    })
 }

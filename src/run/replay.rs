@@ -7,14 +7,14 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::{HarnessError, Result};
-use crate::grasp::sweep::SweepResult;
+use crate::grasp::candidates::{AcceptedGrasp, SweepResult};
 use crate::robot::model::RobotModel;
 use crate::run::csv::{csv_rows, read_rows};
 use crate::run::culprit::describe_rejections;
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::inputs::check_inputs;
 use crate::run::record::TrialRecord;
-use crate::run::runner::RunSettings;
+use crate::run::settings::RunSettings;
 use crate::run::trial::TrialContext;
 use crate::run::trial::TrialDetail;
 use crate::scene;
@@ -49,10 +49,10 @@ pub fn context_of(settings: &RunSettings) -> Result<TrialContext> {
     let now = std::fs::read_to_string(&urdf_path)
         .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
     if now != settings.urdf_text {
-        return Err(HarnessError::Run(format!(
-            "{}: the URDF changed since the run was made; the recorded run cannot be replayed exactly",
-            urdf_path.display()
-        )));
+        return Err(HarnessError::corrupt(
+            &urdf_path,
+            "the URDF changed since the run was made; the recorded run cannot be replayed exactly",
+        ));
     }
     TrialContext::new(&loaded, settings.mode, settings.seed)
 }
@@ -100,10 +100,7 @@ pub fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> 
     let text = std::fs::read_to_string(&run_json)
         .map_err(|e| HarnessError::io(&run_json, "reading", e))?;
     let settings: RunSettings = serde_json::from_str(&text).map_err(|e| {
-        HarnessError::Run(format!(
-            "{}: not a run.json of this harness: {e}",
-            run_json.display()
-        ))
+        HarnessError::corrupt(&run_json, format!("not a run.json of this harness: {e}"))
     })?;
     let csv_path = dir.join(TRIALS_CSV);
     let (rows, _) = read_rows(&csv_path)?;
@@ -182,7 +179,11 @@ fn describe_sweep(t: &mut String, robot: &RobotModel, sweep: &SweepResult) {
     let _ = writeln!(t, "candidate sweep ({} tried):", sweep.tried);
     t.push_str(&describe_rejections(robot, sweep));
     match &sweep.accepted {
-        Some((cand, pre, grasp)) => {
+        Some(AcceptedGrasp {
+            candidate: cand,
+            pre,
+            grasp,
+        }) => {
             let _ = writeln!(
                 t,
                 "  candidate {:>2}: accepted ({}, theta {:.1} deg, standoff {:.3} m)",

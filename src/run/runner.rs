@@ -1,6 +1,6 @@
 //! Runs many trials of one scene into a run folder: parallel on a rayon pool, rows written
 //! in trial order as chunks finish, the summary folded incrementally, with progress,
-//! interrupts and resume. Also the run's identity ([`RunSettings`]) and its [`Shard`].
+//! interrupts and resume.
 //!
 //! Memory is bounded by the chunk size, not the number of trials. Each chunk's rows are
 //! written with a single `write` call and flushed, so an interrupted or killed run leaves
@@ -16,202 +16,19 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-
-use crate::error::{HarnessError, Result};
+use crate::error::{HarnessError, HeldRun, Result};
 use crate::panics::{panic_message, with_quiet_panics};
 use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
-use crate::run::inputs::{absolute, input_files, InputFile};
 use crate::run::lock::FolderLock;
 use crate::run::progress::RowsDigest;
 use crate::run::record::{Mode, TrialRecord};
+use crate::run::request::RunRequest;
+use crate::run::settings::RunSettings;
 use crate::run::summary::{Summary, Tally, VERSION};
 use crate::run::trial::TrialContext;
 use crate::run::verify::verify_rows;
-use crate::scene::LoadedScene;
-
-/// A shard `index/count` (0-based index): trials `[index·T/count, (index+1)·T/count)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// 0-based shard index.
-    pub index: u64,
-    /// Number of shards.
-    pub count: u64,
-}
-
-impl Shard {
-    /// Parses `I/N` with 0 ≤ I < N (the run checks N ≤ trials).
-    pub fn parse(s: &str) -> Result<Self> {
-        let bad = || {
-            HarnessError::arg(
-                "--shard",
-                format!("`{s}`: expected I/N with 0 <= I < N, e.g. 0/4"),
-            )
-        };
-        let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        let index: u64 = i.trim().parse().map_err(|_| bad())?;
-        let count: u64 = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// The trial indices of this shard of a `trials`-trial run.
-    pub fn range(&self, trials: u64) -> std::ops::Range<u64> {
-        let lo = (self.index as u128 * trials as u128 / self.count as u128) as u64;
-        let hi = ((self.index + 1) as u128 * trials as u128 / self.count as u128) as u64;
-        lo..hi
-    }
-
-    /// `I/N`.
-    pub fn label(&self) -> String {
-        format!("{}/{}", self.index, self.count)
-    }
-}
-
-/// What identifies a run: everything that determines the bytes of `trials.csv`.
-/// Written as `run.json` at the start; `--resume` and `merge` compare it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunSettings {
-    /// Harness version.
-    pub harness_version: String,
-    /// Scene file path as given.
-    pub scene_file: String,
-    /// Scene name.
-    pub scene: String,
-    /// Full text of the scene file.
-    pub scene_text: String,
-    /// Text of the URDF the scene uses.
-    pub urdf_text: String,
-    /// Absolute path of the scene file: `replay` resolves the URDF against it.
-    #[serde(default)]
-    pub scene_abs: String,
-    /// Every file the run read (scene, URDF, meshes), with its SHA-256.
-    #[serde(default)]
-    pub inputs: Vec<InputFile>,
-    /// `--set` overrides.
-    pub overrides: Vec<String>,
-    /// Run seed.
-    pub seed: u64,
-    /// Trials in the whole run.
-    pub trials: u64,
-    /// Mode.
-    pub mode: Mode,
-    /// Shard, if any.
-    pub shard: Option<Shard>,
-}
-
-impl RunSettings {
-    /// What differs from `self` (the recorded, older settings) to `new`, one phrase each,
-    /// old value first: `"harness version 0.1.0 vs 0.2.0"`, `"scene file contents"`,
-    /// `"URDF contents"`, `"overrides [..] vs [..]"`, `"seed 4 vs 9"`, `"trials 10 vs 20"`,
-    /// `"mode dynamic vs kinematic"`, `"shard"`, in that order. The scene file path is
-    /// listed (`"scene file a vs b"`) only when nothing else differs: a moved but unchanged
-    /// scene file. The scene name is never listed (it comes from the scene text).
-    ///
-    /// Equal settings give an empty list. This is the run-side comparison that `--resume`
-    /// reports; it compares texts whole, not scene fields one by one.
-    pub fn differences(&self, new: &RunSettings) -> Vec<String> {
-        let (a, b) = (self, new);
-        let mut d = Vec::new();
-        if a.harness_version != b.harness_version {
-            d.push(format!(
-                "harness version {} vs {}",
-                a.harness_version, b.harness_version
-            ));
-        }
-        if a.scene_text != b.scene_text {
-            d.push("scene file contents".into());
-        }
-        if a.urdf_text != b.urdf_text {
-            d.push("URDF contents".into());
-        }
-        if d.is_empty() && a.inputs != b.inputs {
-            d.push(changed_inputs(&a.inputs, &b.inputs));
-        }
-        if a.overrides != b.overrides {
-            d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
-        }
-        if a.seed != b.seed {
-            d.push(format!("seed {} vs {}", a.seed, b.seed));
-        }
-        if a.trials != b.trials {
-            d.push(format!("trials {} vs {}", a.trials, b.trials));
-        }
-        if a.mode != b.mode {
-            d.push(format!("mode {} vs {}", a.mode.as_str(), b.mode.as_str()));
-        }
-        if a.shard != b.shard {
-            d.push("shard".into());
-        }
-        if (a.scene_file != b.scene_file || a.scene_abs != b.scene_abs) && d.is_empty() {
-            d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
-        }
-        d
-    }
-}
-
-impl RunSettings {
-    /// A tally with every key of this run's scene at zero, to recount its rows into.
-    pub fn empty_tally(&self) -> Result<Tally> {
-        let path = std::path::Path::new(&self.scene_file);
-        let loaded = crate::scene::load_str(path, &self.scene_text, &self.overrides)?;
-        Ok(empty_tally(&loaded.scene))
-    }
-}
-
-/// A tally with every outcome, candidate index of `scene`'s sweep and rejection at zero.
-fn empty_tally(scene: &crate::scene::Scene) -> Tally {
-    Tally::new(1 + scene.sweep.angle_count + scene.sweep.radii.len())
-}
-
-/// The phrase for input files that differ: the first one changed, gone or new.
-fn changed_inputs(old: &[InputFile], new: &[InputFile]) -> String {
-    for f in old {
-        match new.iter().find(|n| n.path == f.path) {
-            Some(n) if n.sha256 != f.sha256 => return format!("file {} changed", f.path),
-            None => return format!("file {} no longer read", f.path),
-            _ => {}
-        }
-    }
-    match new.iter().find(|n| !old.iter().any(|o| o.path == n.path)) {
-        Some(n) => format!("file {} newly read", n.path),
-        None => "input files".into(),
-    }
-}
-
-/// A validated run request.
-pub struct RunConfig {
-    /// The scene.
-    pub scene: LoadedScene,
-    /// Trials in the whole run.
-    pub trials: u64,
-    /// Run seed.
-    pub seed: u64,
-    /// Mode.
-    pub mode: Mode,
-    /// Worker threads.
-    pub threads: usize,
-    /// Output folder.
-    pub out: PathBuf,
-    /// Shard.
-    pub shard: Option<Shard>,
-    /// Continue an interrupted run.
-    pub resume: bool,
-    /// Overwrite an existing run.
-    pub force: bool,
-    /// Show progress on stderr.
-    pub progress: bool,
-    /// Made by `check`: a fresh start marks the folder as check's own
-    /// ([`crate::run::files::CHECK_MARK`]), which a later `check` may overwrite; any other
-    /// fresh start removes the mark.
-    pub by_check: bool,
-    /// Shown before the progress bar and in progress lines (a sweep's `value 3/15`).
-    pub progress_label: Option<String>,
-}
+use rayon::prelude::*;
 
 /// The set once SIGINT/SIGTERM arrives.
 pub fn interrupt_flag() -> Arc<AtomicBool> {
@@ -227,64 +44,44 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
     .clone()
 }
 
-/// The settings of `cfg`, with the text of the URDF its scene uses and the digests of the
-/// files it reads (the meshes as `ctx`'s robot names them).
-pub fn settings_of(cfg: &RunConfig, ctx: &TrialContext) -> Result<RunSettings> {
-    let urdf_path = cfg.scene.urdf_path();
-    let urdf_text = std::fs::read_to_string(&urdf_path)
-        .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
-    Ok(RunSettings {
-        harness_version: VERSION.to_string(),
-        scene_file: cfg.scene.path.display().to_string(),
-        scene: cfg.scene.scene.name.clone(),
-        scene_text: cfg.scene.text.clone(),
-        inputs: input_files(&cfg.scene.path, &cfg.scene.robot_files(), &ctx.robot.urdf)?,
-        urdf_text,
-        scene_abs: absolute(&cfg.scene.path).display().to_string(),
-        overrides: cfg.scene.overrides.clone(),
-        seed: cfg.seed,
-        trials: cfg.trials,
-        mode: cfg.mode,
-        shard: cfg.shard,
-    })
-}
-
-/// Runs the trials of `cfg` with `ctx`, writing `trials.csv`, `run.json` and `summary.json`.
+/// Runs the trials of `req`, writing `trials.csv`, `run.json` and `summary.json` into
+/// `req.out`.
 ///
-/// A fresh run refuses a folder that already holds one unless `cfg.force`; `cfg.resume`
+/// A fresh run refuses a folder that already holds one unless `req.force`; `req.resume`
 /// continues one made with the same settings. `summary.json` is written even when the run
 /// fails or is interrupted, and then describes the rows written; an interrupt is
 /// [`HarnessError::Interrupted`]. The folder is locked first: a folder another process
 /// holds is refused before anything in it is read or removed.
-pub fn run(cfg: &RunConfig, ctx: &TrialContext) -> Result<Summary> {
-    let lock = FolderLock::take(&cfg.out)?;
-    run_locked(cfg, ctx, &lock)
+pub fn run(req: &RunRequest) -> Result<Summary> {
+    let lock = FolderLock::take(&req.out)?;
+    run_locked(req, &lock)
 }
 
 /// [`run`] in a folder whose lock the caller holds (`check` keeps it while it judges).
-pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Result<Summary> {
-    let settings = settings_of(cfg, ctx)?;
-    let folder = RunFolder::new(&cfg.out);
-    let range = cfg.shard.map_or(0..cfg.trials, |s| s.range(cfg.trials));
-    let mut tally = empty_tally(&ctx.scene);
-    let (mut rows, start) = open_rows(cfg, &folder, &settings, range.clone(), &mut tally)?;
-    let mut summary = new_summary(cfg, ctx);
+pub fn run_locked(req: &RunRequest, _lock: &FolderLock) -> Result<Summary> {
+    let settings = req.settings()?;
+    let folder = RunFolder::new(&req.out);
+    let range = req.range();
+    let ctx = &req.context;
+    let mut tally = Tally::new(ctx.scene.sweep.candidate_count());
+    let (mut rows, start) = open_rows(req, &folder, &settings, range.clone(), &mut tally)?;
+    let mut summary = new_summary(req);
 
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(cfg.threads)
+        .num_threads(req.threads)
         .build()
-        .map_err(|e| HarnessError::Run(format!("cannot start {} threads: {e}", cfg.threads)))?;
+        .map_err(|e| HarnessError::internal(format!("cannot start {} threads", req.threads), e))?;
     let stop = interrupt_flag();
     let total = range.end - range.start;
-    let progress = Progress::new(cfg.progress, total, start - range.start)
-        .labelled(cfg.progress_label.as_deref());
+    let progress = Progress::new(req.progress, total, start - range.start)
+        .labelled(req.progress_label.as_deref());
     let started = Instant::now();
     let chunks = Chunks {
         ctx,
         pool: &pool,
         stop: &stop,
         progress: &progress,
-        size: chunk_size(cfg.mode, cfg.threads),
+        size: chunk_size(ctx.mode(), req.threads),
         ran: AtomicU64::new(0),
     };
     let result = with_quiet_panics(|| chunks.run_all(start..range.end, &mut rows, &mut tally));
@@ -314,20 +111,20 @@ pub fn run_locked(cfg: &RunConfig, ctx: &TrialContext, _lock: &FolderLock) -> Re
 /// otherwise started afresh (refusing a folder holding a run without `--force`). Returns
 /// the file and the next trial to run; resumed rows are counted into `tally`.
 fn open_rows(
-    cfg: &RunConfig,
+    req: &RunRequest,
     folder: &RunFolder,
     settings: &RunSettings,
     range: Range<u64>,
     tally: &mut Tally,
 ) -> Result<(RowsFile, u64)> {
     let existing = folder.holds_run();
-    if existing && cfg.resume {
+    if existing && req.resume {
         return resume(folder, settings, range, tally);
     }
-    if existing && !cfg.force {
+    if existing && !req.force {
         return Err(refusal(folder));
     }
-    Ok((start_fresh(folder, settings, cfg.by_check)?, range.start))
+    Ok((start_fresh(folder, settings, req.by_check)?, range.start))
 }
 
 /// `--resume`: checks the folder's `run.json` against `settings` and verifies its rows
@@ -343,18 +140,14 @@ fn resume(
     let old: RunSettings = std::fs::read_to_string(&folder.run_json)
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
-        .ok_or_else(|| {
-            HarnessError::Run(format!(
-                "{}: no readable run.json to resume from",
-                folder.dir.display()
-            ))
+        .ok_or_else(|| HarnessError::NothingToResume {
+            dir: folder.dir.clone(),
         })?;
     if old != *settings {
-        return Err(HarnessError::Run(format!(
-            "{}: holds a run with different settings ({}); --resume needs the same scene, overrides, seed, trials, mode, shard and input files, or use --force to start over",
-            folder.dir.display(),
-            old.differences(settings).join(", ")
-        )));
+        return Err(HarnessError::ResumeDiffers {
+            dir: folder.dir.clone(),
+            differences: old.differences(settings),
+        });
     }
     let v = verify_rows(folder, settings.seed, range.clone())?;
     for r in &v.records {
@@ -367,18 +160,18 @@ fn resume(
 /// The refusal to start a run in a folder that already holds one (without `--force`),
 /// naming what it holds as far as its `summary.json` tells.
 fn refusal(folder: &RunFolder) -> HarnessError {
-    let what = match std::fs::read_to_string(&folder.summary_json)
+    let held = match std::fs::read_to_string(&folder.summary_json)
         .ok()
         .and_then(|t| serde_json::from_str::<Summary>(&t).ok())
     {
-        Some(s) if s.complete => "a finished run".to_string(),
-        Some(s) => format!("an unfinished run ({} trials written)", s.trials),
-        None => "files of another run".to_string(),
+        Some(s) if s.complete => HeldRun::Finished,
+        Some(s) => HeldRun::Unfinished { trials: s.trials },
+        None => HeldRun::Other,
     };
-    HarnessError::Run(format!(
-        "{}: already holds {what}; use --resume to continue it (same settings) or --force to start over",
-        folder.dir.display()
-    ))
+    HarnessError::HoldsRun {
+        dir: folder.dir.clone(),
+        held,
+    }
 }
 
 /// A fresh start: removes an old `trials.csv`, `summary.json` and `progress.json`, then
@@ -404,15 +197,16 @@ fn start_fresh(folder: &RunFolder, settings: &RunSettings, by_check: bool) -> Re
 }
 
 /// The summary of a run before any row is counted.
-fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
+fn new_summary(req: &RunRequest) -> Summary {
+    let scene = req.scene();
     Summary {
         harness_version: VERSION.to_string(),
-        scene: ctx.scene.name.clone(),
-        scene_file: cfg.scene.path.display().to_string(),
-        mode: cfg.mode.as_str().to_string(),
-        seed: cfg.seed,
-        trials_requested: cfg.trials,
-        shard: cfg.shard.map(|s| s.label()),
+        scene: scene.name.clone(),
+        scene_file: scene.path.display().to_string(),
+        mode: req.mode().as_str().to_string(),
+        seed: req.seed(),
+        trials_requested: req.trials,
+        shard: req.shard.map(|s| s.label()),
         trials: 0,
         successes: 0,
         success_rate: 0.0,
@@ -426,8 +220,8 @@ fn new_summary(cfg: &RunConfig, ctx: &TrialContext) -> Summary {
         robust_held: 0,
         culprits: Default::default(),
         rejection_culprits: Default::default(),
-        overrides: cfg.scene.overrides.clone(),
-        threads: cfg.threads,
+        overrides: scene.overrides.clone(),
+        threads: req.threads,
         wall_seconds: 0.0,
         trials_per_second: 0.0,
     }
@@ -500,9 +294,8 @@ impl RowsFile {
             return Err(HarnessError::io(&self.path, "writing rows", e));
         }
         self.digest.add(&bytes, records.len() as u64);
-        write_json_atomic(&self.progress, &self.digest.kept()).map_err(|e| {
-            HarnessError::Run(format!("{}: recording its rows: {e}", self.path.display()))
-        })
+        write_json_atomic(&self.progress, &self.digest.kept())
+            .map_err(|e| HarnessError::corrupt(&self.path, format!("recording its rows: {e}")))
     }
 
     /// Syncs the file to disk, best effort (the rows are already written).

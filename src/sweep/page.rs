@@ -14,7 +14,7 @@ use crate::analysis::report::page::{svg_width, CSS};
 use crate::analysis::report::plots::{
     outcome_color, run_color, svg_plot, tick, Figure, Mark, PlotResult,
 };
-use crate::error::{HarnessError, Result};
+use crate::error::{HarnessError, Result, SweepProblem};
 use crate::outcome::Outcome;
 use crate::run::files::read_json;
 use crate::sweep::definition::{SweepDef, SWEEP_JSON};
@@ -26,11 +26,11 @@ use crate::view::clips::write_trial_clip;
 /// outcome differs from the reference value's, at both values, into `clips/` beside it.
 pub fn write_sweep_report(dir: &Path, out: &Path, clips: usize) -> Result<()> {
     let def: SweepDef = read_json(&dir.join(SWEEP_JSON))?;
-    let unfinished = |e: HarnessError| {
-        HarnessError::Run(format!(
-            "{}: the sweep is not finished or its runs do not verify ({e}); finish it with sweep --resume",
-            dir.display()
-        ))
+    let unfinished = |e: HarnessError| HarnessError::Sweep {
+        dir: dir.to_path_buf(),
+        problem: SweepProblem::Unfinished {
+            cause: e.to_string(),
+        },
     };
     let rows = build_table(&def, dir).map_err(unfinished)?;
     let changed = if clips > 0 {

@@ -10,13 +10,13 @@
 
 use std::path::Path;
 
-use crate::analysis::stats::mcnemar_exact;
-use crate::error::{HarnessError, Result};
+use crate::analysis::stats::{discordant_pairs, mcnemar_exact};
+use crate::analysis::stats::{wilson, Z95};
+use crate::error::{HarnessError, Result, SweepProblem};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
 use crate::run::record::TrialRecord;
-use crate::run::runner::RunSettings;
-use crate::run::summary::{wilson, Z95};
+use crate::run::settings::RunSettings;
 use crate::run::verify::verify_complete;
 use crate::sweep::definition::{Point, SweepDef, SWEEP_CSV};
 
@@ -74,14 +74,7 @@ fn row(
     success: &[bool],
     outcomes: Vec<u64>,
 ) -> SweepRow {
-    let (mut b, mut c) = (0u64, 0u64);
-    for (r, s) in reference.iter().zip(success) {
-        match (r, s) {
-            (true, false) => b += 1,
-            (false, true) => c += 1,
-            _ => {}
-        }
-    }
+    let (b, c) = discordant_pairs(reference.iter().copied().zip(success.iter().copied()));
     let trials = success.len() as u64;
     let successes = success.iter().filter(|&&s| s).count() as u64;
     let folder = def.folder_of(dir, p);
@@ -112,12 +105,13 @@ pub fn records_of(def: &SweepDef, dir: &Path, p: &Point) -> Result<Vec<TrialReco
         && settings.shard == def.shard
         && settings.overrides == def.overrides_of(p);
     if !ours {
-        return Err(HarnessError::Run(format!(
-            "{}: holds another run than value {} of this sweep ({}); rerun the sweep with --force",
-            folder.dir.display(),
-            p.index,
-            def.label(p)
-        )));
+        return Err(HarnessError::Sweep {
+            dir: folder.dir.clone(),
+            problem: SweepProblem::ForeignValue {
+                index: p.index,
+                point: def.label(p),
+            },
+        });
     }
     Ok(verify_complete(&folder, def.seed, def.range())?.records)
 }

@@ -8,9 +8,9 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 
 use crate::grasp::acceptance::{Culprit, CylinderAt};
+use crate::grasp::candidates::{candidates_from_base, SweepResult};
 use crate::grasp::sampling::Cylinder;
 use crate::grasp::seed;
-use crate::grasp::sweep::{candidates_from_base, SweepResult};
 use crate::robot::model::RobotModel;
 use crate::run::culprit::{candidate_text, far_pads, lost_pad, touching_link};
 use crate::run::trial::{TrialContext, TrialDetail};
@@ -291,11 +291,14 @@ fn candidates_of(
                 out.pose = if r.at_grasp { "grasp" } else { "pre-grasp" };
                 out.links = map.poses(robot, &r.q, open);
                 out.culprit_links = map.clip(blamed(robot, &r.culprit));
-            } else if let Some((_, pre, _)) = sw.accepted.as_ref().filter(|a| a.0.index == c.index)
+            } else if let Some(a) = sw
+                .accepted
+                .as_ref()
+                .filter(|a| a.candidate.index == c.index)
             {
                 out.status = "accepted";
                 out.pose = "pre-grasp";
-                out.links = map.poses(robot, &pre.q, open);
+                out.links = map.poses(robot, &a.pre.q, open);
             }
             out
         })

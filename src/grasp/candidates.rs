@@ -1,5 +1,6 @@
-//! The candidate sweep of one trial (SPEC §2.2–2.3): the seed's candidates in order, each
-//! solved by IK and checked for clearance, until one is accepted.
+//! The candidate search of one trial, the seed's "sweep" (SPEC §2.2–2.3): the seed's
+//! candidates in order, each solved by IK and checked for clearance, until one is accepted.
+//! (Not [`crate::sweep`], which sweeps scene fields over whole runs.)
 
 use nalgebra::Isometry3;
 
@@ -23,16 +24,27 @@ pub struct SweepConfig<'a> {
     pub table: &'a TableConfig,
 }
 
+/// The accepted candidate of a sweep with its two IK solutions.
+#[derive(Debug, Clone)]
+pub struct AcceptedGrasp {
+    /// The candidate (its index, kind, θ, standoff and pre-grasp pose).
+    pub candidate: GraspCandidate,
+    /// The IK solution at the pre-grasp pose (from home).
+    pub pre: IkSolution,
+    /// The IK solution at the grasp pose (warm-started from `pre`).
+    pub grasp: IkSolution,
+}
+
 /// The result of the candidate sweep.
 #[derive(Debug, Clone)]
 pub struct SweepResult {
-    /// The accepted candidate with its two IK solutions.
-    pub accepted: Option<(GraspCandidate, IkSolution, IkSolution)>,
+    /// The accepted candidate, if any.
+    pub accepted: Option<AcceptedGrasp>,
     /// Candidates tried.
     pub tried: u32,
     /// Rejections by reason, in [`Rejection::ALL`] order.
     pub rejections: [u32; 5],
-    /// Each rejected candidate, in sweep order (for replay, clips and the culprit columns).
+    /// Each rejected candidate, in order (for replay, clips and the culprit columns).
     pub log: Vec<RejectedCandidate>,
 }
 
@@ -70,7 +82,7 @@ fn ik_rejection(f: IkFailure) -> (Rejection, Culprit, Vec<f64>) {
 /// SPEC §2.2–2.3: candidates in order, each solved for pre-grasp then grasp (warm-started)
 /// and checked for clearance at both; the first that passes is accepted. `Err(Stopped)`
 /// once `stop` is requested (checked after each candidate and inside each IK solve).
-pub fn sweep(
+pub fn search(
     robot: &RobotModel,
     cfg: &SweepConfig,
     cyl: &Cylinder,
@@ -120,7 +132,11 @@ pub fn sweep(
         stop.check()?;
         match verdict {
             Ok((pre, grasp)) => {
-                out.accepted = Some((cand, pre, grasp));
+                out.accepted = Some(AcceptedGrasp {
+                    candidate: cand,
+                    pre,
+                    grasp,
+                });
                 return Ok(out);
             }
             Err(rejected) => {
