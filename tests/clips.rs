@@ -4,7 +4,9 @@
 //! the start (a pixel test on its colour); a knocked trial's clip opens at the knock and
 //! names the link; a no_candidate trial of a short cylinder names the link that hit the
 //! table; a report's worst-trial links, and a sweep report's links to trials that changed
-//! outcome, resolve to clips; bad `--view`/`--clips` exit 2.
+//! outcome, resolve to clips; bad `--view`/`--clips` exit 2. And the culprits of the other
+//! outcomes: a missed trial names the pads and their distance, a dropped one the pad that
+//! lost contact and when; the summary counts every failure and rejection by culprit.
 //!
 //! The trials were picked from `--trials 1000` of seed 1 (default scene) and `--trials 40`
 //! (UR5e): trial 0 succeeds, 3 (height 0.090 m) has no candidate, 255 is knocked; each test
@@ -28,7 +30,13 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Runs only trial `k` of a 1000-trial run of `scene` (seed 1) into `out`.
 fn run_trial(scene_path: &Path, mode: &str, k: u64, out: &Path) {
-    let o = harness(&[
+    run_trial_with(scene_path, mode, k, out, &[]);
+}
+
+/// [`run_trial`] with more arguments (`--set ...`).
+fn run_trial_with(scene_path: &Path, mode: &str, k: u64, out: &Path, more: &[&str]) {
+    let shard = format!("{k}/1000");
+    let mut args = vec![
         "--scene",
         scene_path.to_str().unwrap(),
         "--mode",
@@ -36,12 +44,41 @@ fn run_trial(scene_path: &Path, mode: &str, k: u64, out: &Path) {
         "--trials",
         "1000",
         "--shard",
-        &format!("{k}/1000"),
+        &shard,
         "--out",
         out.to_str().unwrap(),
         "--quiet",
-    ]);
+    ];
+    args.extend_from_slice(more);
+    let o = harness(&args);
     assert_eq!(o.status.code(), Some(0), "run: {}", stderr(&o));
+}
+
+/// The names of the links a clip draws red as the culprit.
+fn blamed_links(data: &serde_json::Value) -> Vec<String> {
+    data["culprit_links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| {
+            data["links"][i.as_u64().unwrap() as usize]["name"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect()
+}
+
+/// The one data row of a run of one trial, by column name.
+fn only_row(run: &Path) -> std::collections::HashMap<String, String> {
+    let text = std::fs::read_to_string(run.join("trials.csv")).unwrap();
+    let mut rdr = ::csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(str::to_string).collect();
+    let row = rdr.records().next().unwrap().unwrap();
+    header
+        .into_iter()
+        .zip(row.iter().map(str::to_string))
+        .collect()
 }
 
 /// `replay --view` of trial `k`; returns the clip's path and the replay's stdout.
@@ -246,6 +283,14 @@ fn knocked_clip_opens_at_the_knock_and_names_the_link() {
         Some((frames - 1).to_string().as_str())
     );
     assert!(dom.contains(culprit), "the page names the culprit");
+    // A click on the rejected primary candidate's row shows the arm where it failed.
+    assert_eq!(data["candidates"][0]["status"], "rejected");
+    let dom = dom_of(&chromium, &run.join("clip-255.html"), "click=0");
+    assert_eq!(body_attr(&dom, "candidate"), Some("0"));
+    assert!(
+        dom.contains("class=\"cand rejected sel\" data-index=\"0\""),
+        "row 0 selected"
+    );
 }
 
 #[test]
@@ -428,4 +473,138 @@ fn sweep_report_links_clips_of_trials_that_changed_outcome() {
             "{l}: a 30 mm margin rejects what 5 mm accepts"
         );
     }
+}
+
+#[test]
+fn a_missed_trial_names_the_pads_that_did_not_touch_and_their_distance() {
+    // Fingers closing at 5 mm/s do not reach trial 0's cylinder within the close phase.
+    let run = scratch("missed").join("run");
+    let slow = ["--set", "physics.finger_speed=0.005"];
+    run_trial_with(&scene("default.toml"), "dynamic", 0, &run, &slow);
+    let row = only_row(&run);
+    assert_eq!(row["outcome"], "missed");
+    let culprit = &row["culprit"];
+    // `miss: both 6.2 mm, 6.2 mm`: both pads, each with its distance after the close.
+    assert!(culprit.starts_with("miss: both "), "{culprit}");
+    let mm: Vec<f64> = culprit["miss: both ".len()..]
+        .split(", ")
+        .map(|d| d.strip_suffix(" mm").unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        mm.len() == 2 && mm.iter().all(|&d| d > 1.0),
+        "{culprit}: farther than contact"
+    );
+    let (clip, text) = view(&run, 0);
+    assert!(text.contains(&format!("culprit: {culprit}")), "{text}");
+    let data = clip_data(&clip);
+    assert_eq!(
+        blamed_links(&data),
+        ["panda_leftfinger", "panda_rightfinger"]
+    );
+    // Decided at the end of the close, where culprit_step points.
+    let decided = data["frames"]["step"][data["decided_frame"].as_u64().unwrap() as usize].clone();
+    assert_eq!(decided.to_string(), row["culprit_step"]);
+}
+
+#[test]
+fn a_dropped_trial_says_which_pad_lost_contact_and_when() {
+    // The scene's [fault] makes trial 0 frictionless: the grasp slips out during the lift.
+    let d = scratch("dropped");
+    let text = std::fs::read_to_string(scene("default.toml")).unwrap();
+    let urdf = scene("panda.urdf");
+    let faulty = text.replace(
+        "urdf = \"panda.urdf\"",
+        &format!("urdf = {:?}", urdf.to_str().unwrap()),
+    ) + "\n[fault]\nfrictionless_trials = [0, 1]\n";
+    let scene_path = d.join("fault.toml");
+    std::fs::write(&scene_path, faulty).unwrap();
+    let run = d.join("run");
+    run_trial(&scene_path, "dynamic", 0, &run);
+    let row = only_row(&run);
+    assert_eq!(row["outcome"], "dropped");
+    let culprit = &row["culprit"];
+    // `lost: panda_leftfinger after 3.675 s (lift)`: the pad, when, in which phase.
+    let rest = culprit
+        .strip_prefix("lost: panda_")
+        .unwrap_or_else(|| panic!("{culprit}"));
+    let (pad, when) = rest.split_once(" after ").unwrap();
+    assert!(pad == "leftfinger" || pad == "rightfinger", "{culprit}");
+    let (secs, phase) = when.split_once(" s (").unwrap();
+    assert!(phase == "lift)" || phase == "hold)", "{culprit}");
+    let (clip, _) = view(&run, 0);
+    let data = clip_data(&clip);
+    assert_eq!(blamed_links(&data), [format!("panda_{pad}")]);
+    // The time is the culprit step's.
+    let step: f64 = row["culprit_step"].parse().unwrap();
+    let dt = data["dt"].as_f64().unwrap();
+    assert!(
+        (secs.parse::<f64>().unwrap() - step * dt).abs() < 1e-3,
+        "{culprit} at step {step}"
+    );
+}
+
+#[test]
+fn the_summary_counts_every_failure_and_every_rejection_by_culprit() {
+    let run = scratch("summary").join("run");
+    let o = harness(&[
+        "--scene",
+        scene("default.toml").to_str().unwrap(),
+        "--mode",
+        "kinematic",
+        "--trials",
+        "200",
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("failed trials by culprit: table: panda_link6 "),
+        "{}",
+        stdout(&o)
+    );
+    assert!(stdout(&o).contains("rejections by culprit: "));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    let sum = |v: &serde_json::Value| {
+        v.as_object()
+            .unwrap()
+            .values()
+            .map(|n| n.as_u64().unwrap())
+            .sum::<u64>()
+    };
+    let failed = s["trials"].as_u64().unwrap() - s["successes"].as_u64().unwrap();
+    assert_eq!(sum(&s["culprits"]), failed, "every failure has a culprit");
+    assert_eq!(
+        sum(&s["rejection_culprits"]),
+        sum(&s["rejections"]),
+        "every rejection has one"
+    );
+    // Each key names a link, a pair of links or IK's residual.
+    for k in s["rejection_culprits"].as_object().unwrap().keys() {
+        let ok = [
+            "table: panda_",
+            "cylinder: panda_",
+            "self: panda_",
+            "ik: residual",
+            "limits: panda_joint",
+        ]
+        .iter()
+        .any(|p| k.starts_with(p));
+        assert!(ok, "{k}");
+    }
+    // Every table culprit of this scene is a cylinder shorter than 0.10 m.
+    let text = std::fs::read_to_string(run.join("trials.csv")).unwrap();
+    let mut rdr = ::csv::Reader::from_reader(text.as_bytes());
+    let h = rdr.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let (height, culprit) = (col("height"), col("culprit"));
+    let mut on_table = 0;
+    for r in rdr.records().map(Result::unwrap) {
+        if r[culprit].starts_with("table: ") {
+            on_table += 1;
+            assert!(r[height].parse::<f64>().unwrap() < 0.10, "{:?}", r);
+        }
+    }
+    assert!(on_table > 10, "{on_table} trials on the table");
 }

@@ -279,6 +279,65 @@ mod tests {
         assert_eq!(key("slip: lift 62 mm < 80 mm"), "slip: lift");
     }
 
+    /// Every kind of rejection names its subject in the Panda's own names.
+    #[test]
+    fn candidate_texts_name_the_link_pair_joint_or_residual() {
+        use crate::grasp::acceptance::Rejection;
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
+        let loaded = crate::scene::load(&path, &[]).unwrap();
+        let ctx =
+            crate::run::trial::TrialContext::new(&loaded, crate::run::record::Mode::Kinematic, 1)
+                .unwrap();
+        let robot = &ctx.robot;
+        let link = |name: &str| robot.links.iter().position(|l| l.name == name).unwrap();
+        let text = |reason, culprit| {
+            candidate_text(
+                robot,
+                &RejectedCandidate {
+                    index: 0,
+                    reason,
+                    culprit,
+                    at_grasp: false,
+                    q: Vec::new(),
+                },
+            )
+        };
+        let cases = [
+            (
+                text(Rejection::Table, Culprit::Link(link("panda_link6"))),
+                "table: panda_link6",
+            ),
+            (
+                text(Rejection::Cylinder, Culprit::Link(link("panda_hand"))),
+                "cylinder: panda_hand",
+            ),
+            (
+                text(
+                    Rejection::SelfCollision,
+                    Culprit::Pair(link("panda_link2"), link("panda_hand")),
+                ),
+                "self: panda_link2\u{2013}panda_hand",
+            ),
+            (
+                text(Rejection::Limits, Culprit::Joint(Some(3))),
+                "limits: panda_joint4",
+            ),
+            (
+                text(
+                    Rejection::Ik,
+                    Culprit::Residual {
+                        pos: 0.0032,
+                        rot: 0.007,
+                    },
+                ),
+                "ik: residual 3.2 mm, 0.40 deg",
+            ),
+        ];
+        for (got, want) in cases {
+            assert_eq!(got, want);
+        }
+    }
+
     #[test]
     fn rejected_by_cells_parse_back() {
         let cell = "12 table: panda_hand; 1 self: panda_link0\u{2013}panda_hand; 4 ik: residual";

@@ -1,8 +1,9 @@
 // A grasp-harness clip: builds the three.js scene from the embedded data (world z up,
 // metres), then plays the recorded frames. The URL fragment picks what is shown first:
 // #step=N (the first frame at or after step N), #frame=N, #at=PHASE-start|PHASE-end,
-// #at=decided, #candidate=K (and &visual=1 for the visual meshes); without one the clip opens at the decided frame (dynamic
-// trials) or at the candidate the culprit names (trials that were not simulated).
+// #at=decided, #candidate=K, #click=K (a click on candidate K's row after the usual opening)
+// (and &visual=1 for the visual meshes); without one the clip opens at the decided frame
+// (dynamic trials) or at the candidate the culprit names (trials that were not simulated).
 (function () {
   'use strict';
   const D = JSON.parse(document.getElementById('clip-data').textContent);
@@ -177,7 +178,8 @@
   info.appendChild(replay);
   const meters = el('table', { id: 'meters' });
   info.appendChild(meters);
-  const meterRow = (name, limit, unit) => {
+  // `when`: where the limit applies (the knock limits only before the fingers close).
+  const meterRow = (name, limit, unit, when) => {
     const tr = el('tr');
     tr.appendChild(el('td', {}, name));
     const td = el('td');
@@ -196,13 +198,13 @@
     return (v, over) => {
       fill.style.width = Math.min(100, 100 * Math.max(0, v) / full) + '%';
       m.className = over ? 'meter over' : 'meter';
-      val.textContent = v.toFixed(1) + ' ' + unit + ' (limit ' + limit.toFixed(0) + ')';
+      val.textContent = v.toFixed(1) + ' ' + unit + ' (limit ' + limit.toFixed(0) + (when || '') + ')';
     };
   };
   let setShift = null, setTilt = null, setLift = null, padCells = null;
   if (nFrames > 0) {
-    setShift = meterRow('shift', D.knock_shift_mm, 'mm');
-    setTilt = meterRow('tilt', D.knock_tilt_deg, 'deg');
+    setShift = meterRow('shift', D.knock_shift_mm, 'mm', ' before close');
+    setTilt = meterRow('tilt', D.knock_tilt_deg, 'deg', ' before close');
     meters.title = 'shift and tilt knock the cylinder only before the fingers close';
     setLift = meterRow('lift', D.lift_min_mm, 'mm');
     const tr = el('tr');
@@ -249,7 +251,9 @@
     const s = el('span', { title: p.name }, p.name);
     s.style.left = pct(p.first) + '%';
     s.style.width = (pct(p.last) - pct(p.first)) + '%';
-    s.style.background = phaseColors[p.name] || '#ccc';
+    // The phase's colour in a 6 px strip on top, its name below.
+    const c = phaseColors[p.name] || '#ccc';
+    s.style.background = 'linear-gradient(' + c + ',' + c + ') top / 100% 6px no-repeat';
     marks.appendChild(s);
   });
   if (nFrames > 0) {
@@ -354,6 +358,14 @@
   };
   const opening = () => {
     const h = new URLSearchParams(location.hash.slice(1));
+    if (h.has('click')) {
+      // A click on candidate K's row, as a user makes it (what the tests open).
+      const row = candRows.find((r) => r.dataset.index === h.get('click'));
+      if (row) return () => { opening0(h)(); row.click(); };
+    }
+    return opening0(h);
+  };
+  const opening0 = (h) => {
     if (h.has('candidate')) {
       const k = D.candidates.findIndex((c) => String(c.index) === h.get('candidate'));
       if (k >= 0 && D.candidates[k].links.length) return () => showCandidate(k);
