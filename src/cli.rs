@@ -184,6 +184,25 @@ pub struct ReportArgs {
     /// Output file (default: the first run's folder/report.html).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Also write 3-D clips (replay --view) of the first N rows of each worst-trials table
+    /// into clips/ beside the report, linked from the table (N <= 20); for a sweep, of the
+    /// first N trials of every value whose outcome differs from the reference value's.
+    #[arg(long, value_name = "N")]
+    pub clips: Option<usize>,
+}
+
+/// The most clips a report writes per run: the rows of its worst-trials table.
+pub const MAX_CLIPS: usize = crate::analysis::report::data::WORST_TRIALS;
+
+/// The number of clips `--clips N` asks for (0 without it), at most [`MAX_CLIPS`].
+pub fn clips_count(n: Option<usize>) -> Result<usize> {
+    match n {
+        Some(n) if n > MAX_CLIPS => Err(HarnessError::arg(
+            "--clips",
+            format!("{n}: at most {MAX_CLIPS} (the rows of the worst-trials table)"),
+        )),
+        n => Ok(n.unwrap_or(0)),
+    }
 }
 
 /// Options of `merge`.
@@ -212,6 +231,11 @@ pub struct ReplayArgs {
     /// Write per-step joint positions, TCP pose, cylinder pose and finger contacts as CSV.
     #[arg(long, value_name = "FILE")]
     pub trajectory: Option<PathBuf>,
+    /// Write a 3-D clip of the trial: one self-contained HTML file (three.js) that opens
+    /// offline, at the frame where the outcome was decided. Never replaces a file that is
+    /// not a clip.
+    #[arg(long, value_name = "FILE")]
+    pub view: Option<PathBuf>,
 }
 
 /// Options of `robot`.
@@ -270,6 +294,9 @@ pub struct RunArgs {
     /// Also write report.html (plots of where and why grasps failed) into the output folder.
     #[arg(long)]
     pub report: bool,
+    /// With --report: also write 3-D clips of the N worst trials into clips/ (N <= 20).
+    #[arg(long, value_name = "N", requires = "report")]
+    pub clips: Option<usize>,
 }
 
 /// Options of `pose`.
@@ -321,8 +348,10 @@ pub fn default_scene() -> PathBuf {
 }
 
 /// The run options of `run` arguments (and of a sweep's shared ones), checked in the order
-/// `--trials`, `--threads`, `--shard`.
+/// `--clips` (a report's, not a run option: checked before anything runs), `--trials`,
+/// `--threads`, `--shard`.
 pub fn run_options(a: &RunArgs) -> Result<RunOptions> {
+    clips_count(a.clips)?;
     let mut opts = RunOptions {
         trials: a.trials,
         seed: a.seed,
@@ -367,7 +396,8 @@ refuses another), and once every value is finished sweep.csv: per value the tria
 rate, Wilson 95% interval, every outcome, and paired against the reference value (the first,
 or --reference) the trials that went success->failure and failure->success with the exact
 McNemar p-value. --shard I/N runs shard I of every value; `merge --out DIR SHARD_SWEEP_DIR...`
-merges the shards of a sweep. --report writes OUT/report.html.";
+merges the shards of a sweep. --report writes OUT/report.html; --report --clips N also
+writes 3-D clips of each value's first N trials whose outcome differs from the reference's.";
 
 /// Options of `sweep`.
 #[derive(Debug, Args)]

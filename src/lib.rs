@@ -12,12 +12,13 @@
 //!
 //! The data flow of a run: a [`run::request::RunRequest`] (a loaded scene and
 //! [`run::request::RunOptions`]) → ordered, interrupt-safe CSV rows, `run.json` and a
-//! summary ([`run::runner`]) → the regression gate and the HTML report ([`analysis`]). A
-//! [`sweep`] runs one such run per value of varied scene fields and pairs them trial by
-//! trial, and `check` ([`commands::check`]) reruns a baseline's trials and pairs them the
-//! same way ([`analysis::gate`], the regression gate). [`cli`] turns arguments into options
-//! and requests, [`commands`] runs the subcommands, and `main` maps their result to an exit
-//! code.
+//! summary ([`run::runner`]) → the regression gate and the HTML report ([`analysis`]), and
+//! 3-D clips of single trials with the culprit of their outcome named ([`view`],
+//! [`run::culprit`]). A [`sweep`] runs one such run per value of varied scene fields and
+//! pairs them trial by trial, and `check` ([`commands::check`]) reruns a baseline's trials
+//! and pairs them the same way ([`analysis::gate`], the regression gate). [`cli`] turns
+//! arguments into options and requests, [`commands`] runs the subcommands, and `main` maps
+//! their result to an exit code.
 //!
 //! Imports follow these flows: no module imports one that imports it back
 //! (`python3 ../shared/tools/modgraph.py src` lists cycles). Two leaves sit in later
@@ -61,3 +62,4 @@ pub mod sim;
 pub mod stop;
 pub mod sweep;
 pub mod validate;
+pub mod view;

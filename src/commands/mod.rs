@@ -3,14 +3,15 @@
 //! an interrupted `check`); errors go back to `main` (exit 2, or 130 when interrupted).
 
 pub mod check;
+pub mod replay;
 pub mod robot;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use crate::analysis::report::page::{default_output, write_report};
-use crate::cli::{parse_vec3, Cli, Command, PoseArgs, ReportArgs, RunArgs};
+use crate::analysis::report::page::{build_report, default_output, write_page};
+use crate::cli::{clips_count, parse_vec3, Cli, Command, PoseArgs, ReportArgs, RunArgs};
 use crate::console::{say, say_line, warn_line};
 use crate::error::{HarnessError, Result};
 use crate::sweep::definition::holds_sweep;
@@ -45,25 +46,18 @@ pub fn dispatch(args: Cli) -> Result<ExitCode> {
             say_line(&format!("wrote {}", m.out.join("trials.csv").display()));
             Ok(ExitCode::SUCCESS)
         }
-        Some(Command::Replay(r)) => {
-            let rep = crate::run::replay::replay(&r.run, r.trial, r.trajectory.as_deref())?;
-            say(&rep.text);
-            if rep.reproduced {
-                Ok(ExitCode::SUCCESS)
-            } else {
-                Err(HarnessError::ReplayDiffers { trial: r.trial })
-            }
-        }
+        Some(Command::Replay(r)) => replay::replay_command(&r),
         Some(Command::Robot(r)) => robot::robot_command(&r),
         None => run(&args.run),
     }
 }
 
-/// `run`: the trials, the summary on stdout and, with `--report`, the page. An interrupted
-/// run has written its finished trials: their page is still written, then the interrupt is
-/// the error.
+/// `run`: the trials, the summary on stdout and, with `--report`, the page (and with
+/// `--clips N` the clips of its N worst trials). An interrupted run has written its
+/// finished trials: their page is still written, then the interrupt is the error.
 pub fn run(r: &RunArgs) -> Result<ExitCode> {
     let req = crate::cli::run_request(r)?;
+    let clips = clips_count(r.clips)?;
     let _ = crate::run::runner::interrupt_flag();
     let result = crate::run::runner::run(&req);
     let summary_path = req.out.join("summary.json");
@@ -72,7 +66,7 @@ pub fn run(r: &RunArgs) -> Result<ExitCode> {
         Err(e @ HarnessError::Interrupted { .. }) => {
             // The finished trials are written: report what is there, then say interrupted.
             if r.report {
-                match run_report(&req.out) {
+                match run_report(&req.out, clips) {
                     Ok(path) => {
                         warn_line(&format!("wrote {} (of the trials written)", path.display()))
                     }
@@ -90,21 +84,34 @@ pub fn run(r: &RunArgs) -> Result<ExitCode> {
         summary_path.display()
     ));
     if r.report {
-        say_line(&format!("wrote {}", run_report(&req.out)?.display()));
+        say_line(&format!("wrote {}", run_report(&req.out, clips)?.display()));
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// `run --report`: writes `report.html` of the run in `out_dir` (finished or interrupted)
-/// into that folder and returns its path.
-pub fn run_report(out_dir: &Path) -> Result<PathBuf> {
+/// `run --report [--clips N]`: writes `report.html` of the run in `out_dir` (finished or
+/// interrupted), and the clips of its `clips` worst trials, into that folder; returns the
+/// report's path.
+pub fn run_report(out_dir: &Path, clips: usize) -> Result<PathBuf> {
     let out = out_dir.join("report.html");
-    write_report(&[out_dir.to_path_buf()], &out)?;
+    write_report_and_clips(&[out_dir.to_path_buf()], &out, clips)?;
     Ok(out)
+}
+
+/// Writes the report of `runs` to `out` with clips of the first `clips` worst trials of
+/// each run (clips first, so that every link resolves once the page exists).
+fn write_report_and_clips(runs: &[PathBuf], out: &Path, clips: usize) -> Result<()> {
+    let (html, info) = build_report(runs, clips)?;
+    for c in crate::view::clips::write_report_clips(&info, out)? {
+        say_line(&format!("wrote {} ({} bytes)", c.path.display(), c.bytes));
+    }
+    write_page(&html, info, out)?;
+    Ok(())
 }
 
 /// `report`: writes the HTML report (of a run, two runs, or a sweep) and returns its path.
 pub fn report(a: &ReportArgs) -> Result<PathBuf> {
+    let clips = clips_count(a.clips)?;
     let runs: Vec<PathBuf> = a.folder.iter().chain(&a.runs).cloned().collect();
     if runs.is_empty() || runs.len() > 2 {
         return Err(HarnessError::arg(
@@ -124,9 +131,9 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
                 format!("{} is a sweep folder: give it alone", d.display()),
             ));
         }
-        write_sweep_report(d, &out)?;
+        write_sweep_report(d, &out, clips)?;
     } else {
-        write_report(&runs, &out)?;
+        write_report_and_clips(&runs, &out, clips)?;
     }
     Ok(out)
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::cli::{default_scene, run_options, SweepArgs};
+use crate::cli::{clips_count, default_scene, run_options, SweepArgs};
 use crate::console::{say, say_line};
 use crate::error::{HarnessError, Result};
 use crate::run::request::{run_name, RunRequest};
@@ -67,7 +67,8 @@ pub fn sweep(a: &SweepArgs) -> Result<SweepDone> {
     check_points(a, &sweep)?;
     let rows = run_sweep(&sweep)?;
     if a.run.report {
-        write_sweep_report(&dir, &dir.join("report.html"))?;
+        let clips = clips_count(a.run.clips)?;
+        write_sweep_report(&dir, &dir.join("report.html"), clips)?;
     }
     Ok(SweepDone {
         def: sweep.def,

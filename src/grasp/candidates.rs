@@ -4,10 +4,10 @@
 
 use nalgebra::Isometry3;
 
-use crate::grasp::acceptance::{AcceptanceConfig, Checker, Obstacles, Rejection};
+use crate::grasp::acceptance::{AcceptanceConfig, Checker, Culprit, Obstacles, Rejection};
 use crate::grasp::sampling::{Cylinder, TableConfig, TrialRng};
 use crate::grasp::seed::{self, GraspCandidate, SweepParams};
-use crate::robot::ik::{self, IkFailureKind, IkParams, IkSolution};
+use crate::robot::ik::{self, IkFailure, IkFailureKind, IkParams, IkSolution};
 use crate::robot::model::RobotModel;
 use crate::stop::{Stop, Stopped};
 
@@ -35,15 +35,6 @@ pub struct AcceptedGrasp {
     pub grasp: IkSolution,
 }
 
-/// A candidate the sweep rejected, and why.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RejectedCandidate {
-    /// The candidate's index (0–16 for the seed's sweep).
-    pub index: usize,
-    /// Why it was rejected.
-    pub reason: Rejection,
-}
-
 /// The result of the candidate sweep.
 #[derive(Debug, Clone)]
 pub struct SweepResult {
@@ -53,14 +44,38 @@ pub struct SweepResult {
     pub tried: u32,
     /// Rejections by reason, in [`Rejection::ALL`] order.
     pub rejections: [u32; 5],
-    /// Each rejected candidate, in order (for replay).
+    /// Each rejected candidate, in order (for replay, clips and the culprit columns).
     pub log: Vec<RejectedCandidate>,
 }
 
-fn reject_of(kind: IkFailureKind) -> Rejection {
-    match kind {
-        IkFailureKind::NotConverged => Rejection::Ik,
-        IkFailureKind::Limits => Rejection::Limits,
+/// One rejected candidate: why, what it ran into, and the arm where it did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RejectedCandidate {
+    /// Candidate index (0 primary, then angles, then radii).
+    pub index: usize,
+    /// The failed check.
+    pub reason: Rejection,
+    /// The link, pair or joint to blame, or the IK residual.
+    pub culprit: Culprit,
+    /// The failure was at the grasp pose (else at the pre-grasp pose).
+    pub at_grasp: bool,
+    /// The arm configuration that failed (for IK failures the best attempt, for limits the
+    /// solution outside them).
+    pub q: Vec<f64>,
+}
+
+/// Why an IK failure rejects a candidate, and the configuration to show for it.
+fn ik_rejection(f: IkFailure) -> (Rejection, Culprit, Vec<f64>) {
+    match f.kind {
+        IkFailureKind::NotConverged => (
+            Rejection::Ik,
+            Culprit::Residual {
+                pos: f.pos_err,
+                rot: f.rot_err,
+            },
+            f.q,
+        ),
+        IkFailureKind::Limits => (Rejection::Limits, Culprit::Joint(f.outside), f.q),
     }
 }
 
@@ -91,15 +106,25 @@ pub fn search(
         let pre_target = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
         let grasp_target = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
         let verdict = (|| {
+            let index = cand.index;
+            let reject = |at_grasp, (reason, culprit, q): (Rejection, Culprit, Vec<f64>)| {
+                RejectedCandidate {
+                    index,
+                    reason,
+                    culprit,
+                    at_grasp,
+                    q,
+                }
+            };
             let pre = ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng, stop)
-                .map_err(|f| reject_of(f.kind))?;
-            if let Some(r) = checker.check(&pre.q, open, &obs) {
-                return Err(r);
+                .map_err(|f| reject(false, ik_rejection(f)))?;
+            if let Some((r, c)) = checker.check(&pre.q, open, &obs) {
+                return Err(reject(false, (r, c, pre.q)));
             }
             let grasp = ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng, stop)
-                .map_err(|f| reject_of(f.kind))?;
-            if let Some(r) = checker.check(&grasp.q, open, &obs) {
-                return Err(r);
+                .map_err(|f| reject(true, ik_rejection(f)))?;
+            if let Some((r, c)) = checker.check(&grasp.q, open, &obs) {
+                return Err(reject(true, (r, c, grasp.q)));
             }
             Ok((pre, grasp))
         })();
@@ -114,13 +139,10 @@ pub fn search(
                 });
                 return Ok(out);
             }
-            Err(r) => {
-                let i = Rejection::ALL.iter().position(|x| *x == r).expect("listed");
-                out.rejections[i] += 1;
-                out.log.push(RejectedCandidate {
-                    index: cand.index,
-                    reason: r,
-                });
+            Err(rejected) => {
+                let i = Rejection::ALL.iter().position(|x| *x == rejected.reason);
+                out.rejections[i.expect("listed")] += 1;
+                out.log.push(rejected);
             }
         }
     }
@@ -129,7 +151,7 @@ pub fn search(
 
 /// The seed's candidates with "the robot base" at the robot's base position (eq. 2's
 /// closest point is measured from it): computed about the base, then moved back.
-fn candidates_from_base(
+pub fn candidates_from_base(
     robot: &RobotModel,
     cyl: &Cylinder,
     sweep: &seed::SweepParams,

@@ -360,11 +360,16 @@ impl RobotModel {
         self.arm_limits.len()
     }
 
-    fn joint_transform(link: &LinkModel, q: &[f64], g: f64) -> Isometry3<f64> {
+    fn joint_transform(
+        link: &LinkModel,
+        q: &[f64],
+        g: f64,
+        measured: Option<f64>,
+    ) -> Isometry3<f64> {
         let value = match link.drive {
             Drive::None => return link.origin,
             Drive::Arm(i) => q[i],
-            Drive::Gripper(m) => m.value(g),
+            Drive::Gripper(m) => measured.unwrap_or_else(|| m.value(g)),
         };
         match link.kind {
             JointKind::Fixed => link.origin,
@@ -378,20 +383,28 @@ impl RobotModel {
     /// World poses of every link at arm configuration `q` and gripper drive value `g`
     /// (every `<mimic>` follower at its multiplier · g + offset).
     pub fn link_poses(&self, q: &[f64], g: f64) -> Vec<Isometry3<f64>> {
-        self.link_poses_drive_shifted(q, g, 0.0)
+        self.poses_with(q, g, None)
     }
 
     /// [`Self::link_poses`] with the gripper's drive joint alone moved on by `shift`
-    /// (its followers stay at their values for `g`).
+    /// (its followers stay at their values for `g`; the drive's own value is `g`).
     pub fn link_poses_drive_shifted(&self, q: &[f64], g: f64, shift: f64) -> Vec<Isometry3<f64>> {
         let drive = self.gripper.joints.first().map(|j| j.link);
+        self.poses_with(q, g, drive.map(|l| (l, g + shift)))
+    }
+
+    /// [`Self::link_poses`] with the gripper's first follower at its measured value
+    /// `follower` instead of its mimic value (a physics trace records the drive and it).
+    pub fn link_poses_measured(&self, q: &[f64], g: f64, follower: f64) -> Vec<Isometry3<f64>> {
+        let link = self.gripper.joints.get(1).map(|j| j.link);
+        self.poses_with(q, g, link.map(|l| (l, follower)))
+    }
+
+    fn poses_with(&self, q: &[f64], g: f64, measured: Option<(usize, f64)>) -> Vec<Isometry3<f64>> {
         let mut out: Vec<Isometry3<f64>> = Vec::with_capacity(self.links.len());
         for (i, link) in self.links.iter().enumerate() {
-            let local = if Some(i) == drive {
-                Self::joint_transform(link, q, g + shift)
-            } else {
-                Self::joint_transform(link, q, g)
-            };
+            let value = measured.filter(|(l, _)| *l == i).map(|(_, v)| v);
+            let local = Self::joint_transform(link, q, g, value);
             let pose = match (link.parent, &self.base) {
                 (Some(p), _) => out[p] * local,
                 (None, Some(base)) => base * local,
@@ -434,7 +447,7 @@ impl RobotModel {
     pub fn tcp_pose(&self, q: &[f64]) -> Isometry3<f64> {
         let mut pose = self.base.unwrap_or_else(Isometry3::identity);
         for &l in &self.chain {
-            pose *= Self::joint_transform(&self.links[l], q, 0.0);
+            pose *= Self::joint_transform(&self.links[l], q, 0.0, None);
         }
         pose * self.tcp_offset
     }
@@ -453,7 +466,7 @@ impl RobotModel {
         for &l in &self.chain {
             let link = &self.links[l];
             let before = pose * link.origin;
-            pose *= Self::joint_transform(link, q, 0.0);
+            pose *= Self::joint_transform(link, q, 0.0, None);
             if let Drive::Arm(i) = link.drive {
                 axes.push((
                     i,

@@ -8,7 +8,9 @@ use std::path::Path;
 
 use crate::error::{HarnessError, Result};
 use crate::grasp::candidates::{AcceptedGrasp, SweepResult};
+use crate::robot::model::RobotModel;
 use crate::run::csv::{csv_rows, read_rows};
+use crate::run::culprit::describe_rejections;
 use crate::run::files::{RUN_JSON, TRIALS_CSV};
 use crate::run::inputs::check_inputs;
 use crate::run::record::TrialRecord;
@@ -24,6 +26,12 @@ pub struct Replay {
     pub text: String,
     /// Whether the replayed row equals the recorded one.
     pub reproduced: bool,
+    /// The run's trial context.
+    pub context: TrialContext,
+    /// Everything the trial computed.
+    pub detail: TrialDetail,
+    /// Its physics steps (kept with a trajectory or when asked; else empty).
+    pub samples: Vec<StepSample>,
 }
 
 /// Rebuilds the trial context of a recorded run from its recorded absolute scene path (so
@@ -53,19 +61,20 @@ fn fmt_opt(v: Option<f64>, scale: f64, unit: &str) -> String {
     v.map_or("-".to_string(), |x| format!("{:.3} {unit}", x * scale))
 }
 
-/// Replays trial `k` of the run in `dir`; writes the trajectory to `trajectory` if given.
+/// Replays trial `k` of the run in `dir`; writes the trajectory to `trajectory` if given,
+/// and keeps the physics steps in [`Replay::samples`] with a trajectory or `keep_steps`.
 ///
 /// Refuses a folder without a readable `run.json` or `trials.csv`, a trial not in it, and a
 /// run whose URDF changed since. A replay that differs from its row is not an error: it is
 /// reported in the text and by [`Replay::reproduced`].
-pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
+pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>, keep_steps: bool) -> Result<Replay> {
     let (settings, recorded) = recorded_trial(dir, k)?;
     let ctx = context_of(&settings)?;
-    let (detail, samples) = recompute(&ctx, k, trajectory.is_some());
+    let (detail, samples) = recompute(&ctx, k, keep_steps || trajectory.is_some());
     let reproduced =
         csv_rows(std::slice::from_ref(&detail.record)) == csv_rows(std::slice::from_ref(&recorded));
 
-    let mut t = account(dir, k, &settings, &detail);
+    let mut t = account(dir, k, &settings, &ctx.robot, &detail);
     let _ = writeln!(t, "{}", verdict(reproduced, &recorded));
     if let Some(path) = trajectory {
         write_trajectory(path, &samples)?;
@@ -79,11 +88,14 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>) -> Result<Replay> {
     Ok(Replay {
         text: t,
         reproduced,
+        context: ctx,
+        detail,
+        samples,
     })
 }
 
 /// The settings of the run in `dir` and its recorded row of trial `k`.
-fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
+pub fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
     let run_json = dir.join(RUN_JSON);
     let text = std::fs::read_to_string(&run_json)
         .map_err(|e| HarnessError::io(&run_json, "reading", e))?;
@@ -102,7 +114,7 @@ fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
 }
 
 /// Runs trial `k` again; the physics steps are kept only if `keep_steps`.
-fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<StepSample>) {
+pub fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<StepSample>) {
     let mut samples: Vec<StepSample> = Vec::new();
     let mut keep = |s: &StepSample| samples.push(s.clone());
     let detail = if keep_steps {
@@ -115,7 +127,13 @@ fn recompute(ctx: &TrialContext, k: u64, keep_steps: bool) -> (TrialDetail, Vec<
 
 /// The phase-by-phase account of a replayed trial: what was sampled, the candidate sweep,
 /// the dynamic phases (dynamic mode) and the outcome, one line each.
-fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> String {
+fn account(
+    dir: &Path,
+    k: u64,
+    settings: &RunSettings,
+    robot: &RobotModel,
+    detail: &TrialDetail,
+) -> String {
     let mut t = String::new();
     let c = &detail.cylinder;
     let _ = writeln!(
@@ -132,7 +150,7 @@ fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> 
         c.center.x, c.center.y, c.center.z, c.axis.x, c.axis.y, c.axis.z, c.radius, c.height, c.mass,
         if c.held { ", held in place" } else { "" }
     );
-    describe_sweep(&mut t, &detail.sweep);
+    describe_sweep(&mut t, robot, &detail.sweep);
     let r = &detail.record;
     if detail.dynamic.is_some() {
         describe_dynamics(&mut t, r);
@@ -146,21 +164,20 @@ fn account(dir: &Path, k: u64, settings: &RunSettings, detail: &TrialDetail) -> 
             .map(|w| format!(" ({w})"))
             .unwrap_or_default()
     );
+    if let Some(c) = &r.culprit {
+        let step = r
+            .culprit_step
+            .map_or(String::new(), |s| format!(" (step {s})"));
+        let _ = writeln!(t, "culprit: {c}{step}");
+    }
     t
 }
 
-/// The candidate sweep: each rejected candidate with its reason, then the accepted one and
-/// its IK solutions.
-fn describe_sweep(t: &mut String, sweep: &SweepResult) {
+/// The candidate sweep: each rejected candidate with its reason and culprit, then the
+/// accepted one and its IK solutions.
+fn describe_sweep(t: &mut String, robot: &RobotModel, sweep: &SweepResult) {
     let _ = writeln!(t, "candidate sweep ({} tried):", sweep.tried);
-    for r in &sweep.log {
-        let _ = writeln!(
-            t,
-            "  candidate {:>2}: rejected ({})",
-            r.index,
-            r.reason.as_str()
-        );
-    }
+    t.push_str(&describe_rejections(robot, sweep));
     match &sweep.accepted {
         Some(AcceptedGrasp {
             candidate: cand,

@@ -219,6 +219,8 @@ fn new_summary(req: &RunRequest) -> Summary {
         robust_tested: 0,
         robust_held: 0,
         robust_partial: 0,
+        culprits: Default::default(),
+        rejection_culprits: Default::default(),
         overrides: scene.overrides.clone(),
         threads: req.threads,
         wall_seconds: 0.0,

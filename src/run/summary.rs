@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::stats::{wilson, Z95};
 use crate::grasp::acceptance::Rejection;
 use crate::outcome::Outcome;
+use crate::run::culprit;
 use crate::run::record::TrialRecord;
 
 /// The harness version recorded in every output file.
@@ -59,6 +60,12 @@ pub struct Tally {
     /// (`robust_not_done` > 0): their `robust_held` covers only the tugs that ran.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub robust_partial: u64,
+    /// Failed trials by the two words that name their culprit (`table: panda_hand`).
+    #[serde(default)]
+    pub culprits: BTreeMap<String, u64>,
+    /// Rejected candidates by culprit (from the `rejected_by` column).
+    #[serde(default)]
+    pub rejection_culprits: BTreeMap<String, u64>,
 }
 
 fn is_zero(n: &u64) -> bool {
@@ -110,6 +117,16 @@ impl Tally {
                 .entry(unstable_category(reason).to_string())
                 .or_default() += 1;
         }
+        if let Some(c) = &r.culprit {
+            *self.culprits.entry(culprit::key(c)).or_default() += 1;
+        }
+        for (k, n) in r
+            .rejected_by
+            .iter()
+            .flat_map(|c| culprit::parse_rejected_by(c))
+        {
+            *self.rejection_culprits.entry(k.to_string()).or_default() += n;
+        }
     }
 
     /// Adds another tally (shard merge).
@@ -124,8 +141,14 @@ impl Tally {
         for (k, v) in &other.rejections {
             *self.rejections.entry(k.clone()).or_default() += v;
         }
-        for (k, v) in &other.unstable_reasons {
-            *self.unstable_reasons.entry(k.clone()).or_default() += v;
+        for (mine, theirs) in [
+            (&mut self.unstable_reasons, &other.unstable_reasons),
+            (&mut self.culprits, &other.culprits),
+            (&mut self.rejection_culprits, &other.rejection_culprits),
+        ] {
+            for (k, v) in theirs {
+                *mine.entry(k.clone()).or_default() += v;
+            }
         }
         self.robust_tested += other.robust_tested;
         self.robust_held += other.robust_held;
@@ -182,6 +205,12 @@ pub struct Summary {
     /// Tugged successes with a planned tug the arm could not do; absent when none.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub robust_partial: u64,
+    /// Failed trials by culprit (the first two words of the `culprit` column).
+    #[serde(default)]
+    pub culprits: BTreeMap<String, u64>,
+    /// Rejected candidates by culprit (summed from the `rejected_by` column).
+    #[serde(default)]
+    pub rejection_culprits: BTreeMap<String, u64>,
     /// `--set` overrides applied.
     pub overrides: Vec<String>,
     /// Threads used (not part of the result).
@@ -210,6 +239,8 @@ impl Summary {
         self.robust_tested = t.robust_tested;
         self.robust_held = t.robust_held;
         self.robust_partial = t.robust_partial;
+        self.culprits = t.culprits.clone();
+        self.rejection_culprits = t.rejection_culprits.clone();
     }
 
     /// Sets the wall-clock seconds and the rate of `trials_run` trials over them (0 when no
@@ -234,6 +265,8 @@ impl Summary {
             robust_tested: self.robust_tested,
             robust_held: self.robust_held,
             robust_partial: self.robust_partial,
+            culprits: self.culprits.clone(),
+            rejection_culprits: self.rejection_culprits.clone(),
         }
     }
 
@@ -328,6 +361,11 @@ impl Summary {
             .collect();
         s.push_str(&rej.join(", "));
         s.push('\n');
+        s.push_str(&most_frequent("failed trials by culprit", &self.culprits));
+        s.push_str(&most_frequent(
+            "rejections by culprit",
+            &self.rejection_culprits,
+        ));
         if !self.unstable_reasons.is_empty() {
             let u: Vec<String> = self
                 .unstable_reasons
@@ -342,4 +380,34 @@ impl Summary {
         ));
         s
     }
+}
+
+/// How many culprits the terminal summary lists before "N more".
+const CULPRITS_SHOWN: usize = 6;
+
+/// The entries of `counts`, most frequent first (ties by name).
+pub fn by_frequency(counts: &BTreeMap<String, u64>) -> Vec<(&String, &u64)> {
+    let mut v: Vec<(&String, &u64)> = counts.iter().collect();
+    v.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    v
+}
+
+/// `title: a 12, b 3, ... (N more)`, most frequent first (ties by name); empty for none.
+fn most_frequent(title: &str, counts: &BTreeMap<String, u64>) -> String {
+    if counts.is_empty() {
+        return String::new();
+    }
+    let v = by_frequency(counts);
+    let shown: Vec<String> = v
+        .iter()
+        .take(CULPRITS_SHOWN)
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
+    let more = v.len().saturating_sub(CULPRITS_SHOWN);
+    let tail = if more > 0 {
+        format!(" ({more} more in summary.json)")
+    } else {
+        String::new()
+    };
+    format!("{title}: {}{tail}\n", shown.join(", "))
 }

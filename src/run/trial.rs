@@ -204,6 +204,10 @@ impl TrialContext {
                 dynamic = Some(res);
             }
         }
+        let case = dynamic
+            .as_ref()
+            .map(|d| (&self.scene.scene, &cylinder, &d.evidence));
+        crate::run::culprit::fill(&mut record, &self.robot, &sweep, case);
         Ok(TrialDetail {
             record,
             sweep,

@@ -6,6 +6,7 @@ pub mod arm;
 pub mod articulation;
 pub mod contact;
 pub mod controller;
+pub mod evidence;
 pub mod free_space;
 pub mod grip;
 pub mod motion;

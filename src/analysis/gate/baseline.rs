@@ -897,6 +897,8 @@ mod tests {
             robust_tested: 0,
             robust_held: 0,
             robust_partial: 0,
+            culprits: Default::default(),
+            rejection_culprits: Default::default(),
             overrides: e.overrides.clone(),
             threads: 2,
             wall_seconds: 1.0,

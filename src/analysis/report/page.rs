@@ -14,7 +14,8 @@ use crate::analysis::report::rates::rate_figure;
 use crate::analysis::report::run_folder::RunMeta;
 use crate::analysis::stats::{wilson, Z95};
 use crate::error::{HarnessError, Result};
-use crate::run::summary::VERSION;
+use crate::run::files::write_text_atomic;
+use crate::run::summary::{by_frequency, VERSION};
 
 /// The default output file: `report.html` in the first run's folder.
 pub fn default_output(runs: &[PathBuf]) -> Option<PathBuf> {
@@ -24,25 +25,27 @@ pub fn default_output(runs: &[PathBuf]) -> Option<PathBuf> {
 /// Builds the report of `runs` (one or more run folders) and writes it to `out`
 /// (atomically: a temporary file beside it, then renamed). The returned info has `path` set.
 pub fn write_report(runs: &[PathBuf], out: &Path) -> Result<ReportInfo> {
-    let (html, mut info) = build_report(runs)?;
-    let tmp = out.with_extension("html.tmp");
-    std::fs::write(&tmp, html.as_bytes())
-        .and_then(|_| std::fs::rename(&tmp, out))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            HarnessError::io(out, "writing report", e)
-        })?;
+    let (html, info) = build_report(runs, 0)?;
+    write_page(&html, info, out)
+}
+
+/// Writes a built report page to `out` atomically (a temporary file beside it, then
+/// renamed); returns `info` with `path` set.
+pub fn write_page(html: &str, mut info: ReportInfo, out: &Path) -> Result<ReportInfo> {
+    write_text_atomic(out, html, "writing report")?;
     info.path = Some(out.to_path_buf());
     Ok(info)
 }
 
-/// Builds the report page of `runs` in memory: the HTML text and what it shows.
+/// Builds the report page of `runs` in memory: the HTML text and what it shows. The first
+/// `clips` rows of each worst-trials table link a clip (each run's `clips` in the info says
+/// which; `view::clips::write_report_clips` writes them).
 ///
 /// Errors (one line each): no run given, a missing folder, a folder without a readable
 /// `run.json` or `trials.csv`, a CSV of another kind (header differs), a corrupt row,
 /// rows of another seed, and a run without trials.
-pub fn build_report(runs: &[PathBuf]) -> Result<(String, ReportInfo)> {
-    let a = Analysed::load(runs)?;
+pub fn build_report(runs: &[PathBuf], clips: usize) -> Result<(String, ReportInfo)> {
+    let a = Analysed::load(runs, clips)?;
     Page {
         a: &a,
         html: String::new(),
@@ -86,6 +89,7 @@ impl Page<'_> {
         self.header();
         self.plot_sections()?;
         let mut h = std::mem::take(&mut self.html);
+        self.culprit_tables(&mut h);
         self.worst_tables(&mut h);
         let info = ReportInfo {
             path: None,
@@ -220,6 +224,47 @@ impl Page<'_> {
         h.push_str("</table>\n");
     }
 
+    /// What the failed trials and the rejected candidates ran into, by culprit (the first two
+    /// words of the `culprit` column, and the `rejected_by` column summed), per run.
+    fn culprit_tables(&self, h: &mut String) {
+        h.push_str("<h2>Culprits</h2>\n<p>What the failures ran into: the failed trials by the first two words of their <code>culprit</code> column (the link that hit the table, the link that knocked the cylinder, the pad that missed, ...), and every rejected candidate of the sweep by its culprit (<code>rejected_by</code>), most frequent first (at most 15 of each).</p>\n<div class=\"plots\">\n");
+        for (m, d) in self.a.metas.iter().zip(&self.a.data) {
+            let runs = self.a.metas.len() > 1;
+            for (title, counts) in [
+                ("failed trials", &d.tally.culprits),
+                ("rejected candidates", &d.tally.rejection_culprits),
+            ] {
+                let label = if runs {
+                    format!("{}: ", m.title())
+                } else {
+                    String::new()
+                };
+                let _ = writeln!(
+                    h,
+                    "<table><tr><th colspan=\"3\">{}{title}</th></tr>",
+                    esc(&label)
+                );
+                let total: u64 = counts.values().sum();
+                let v = by_frequency(counts);
+                for (k, n) in v.iter().take(15) {
+                    let share = **n as f64 / total.max(1) as f64;
+                    let _ = writeln!(
+                        h,
+                        "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td></tr>",
+                        esc(k),
+                        count(**n),
+                        pct(share)
+                    );
+                }
+                if v.is_empty() {
+                    h.push_str("<tr><td colspan=\"3\">none</td></tr>\n");
+                }
+                h.push_str("</table>\n");
+            }
+        }
+        h.push_str("</div>\n");
+    }
+
     /// The worst trials of each run, each with its `replay` command.
     fn worst_tables(&self, h: &mut String) {
         h.push_str("<h2>Worst trials</h2>\n<p>Up to 20 trials per run, failures first (unstable, dropped, missed, knocked, unreached, no_candidate, then successes), the worst of each outcome first (least lifted, fewest contacts, largest shift, largest reach error). Each can be re-run with its <code>replay</code> command.</p>\n");
@@ -227,18 +272,27 @@ impl Page<'_> {
             if self.a.metas.len() > 1 {
                 let _ = writeln!(h, "<h3>{}</h3>", esc(&m.title()));
             }
-            h.push_str("<table>\n<tr><th>trial</th><th>outcome</th><th>x, y (m)</th><th>ρ (m)</th><th>φ (°)</th><th>radius (m)</th><th>height (m)</th><th>mass (kg)</th><th>candidate</th><th>tried</th><th>measured</th><th>replay</th></tr>\n");
+            h.push_str("<table>\n<tr><th>trial</th><th>outcome</th><th>culprit</th><th>x, y (m)</th><th>ρ (m)</th><th>φ (°)</th><th>radius (m)</th><th>height (m)</th><th>mass (kg)</th><th>candidate</th><th>tried</th><th>measured</th><th>replay</th></tr>\n");
             let dir = shell_quote(&m.dir.display().to_string());
-            for w in &d.worst {
+            for (i, w) in d.worst.iter().enumerate() {
                 let col = outcome_color(w.outcome);
+                let clip = if i < self.a.clips {
+                    format!(
+                        " <a class=\"clip\" href=\"{}\">3-D clip</a>",
+                        esc(&crate::analysis::report::data::clip_file(&m.label, w.trial))
+                    )
+                } else {
+                    String::new()
+                };
                 let _ = writeln!(
                     h,
-                    "<tr><td class=\"num\">{}</td><td><span style=\"color:rgb({},{},{})\">●</span> {}</td><td class=\"num\" style=\"white-space:nowrap\">{}, {}</td><td class=\"num\">{}</td><td class=\"num\">{:.1}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td><code class=\"cmd\">grasp-harness replay --run {} --trial {}</code></td></tr>",
+                    "<tr><td class=\"num\">{}</td><td><span style=\"color:rgb({},{},{})\">●</span> {}</td><td>{}</td><td class=\"num\" style=\"white-space:nowrap\">{}, {}</td><td class=\"num\">{}</td><td class=\"num\">{:.1}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td><code class=\"cmd\">grasp-harness replay --run {} --trial {}</code>{clip}</td></tr>",
                     w.trial,
                     col.0,
                     col.1,
                     col.2,
                     w.outcome.as_str(),
+                    esc(&w.culprit),
                     sig(w.x),
                     sig(w.y),
                     sig(w.x.hypot(w.y)),
