@@ -149,8 +149,8 @@ pub struct Line<'a> {
 
 /// IK solutions along `line` (same orientation at both ends): `n` waypoints equally spaced
 /// in time with min-jerk spacing along the line, each solve warm-started from the last solved
-/// one. The first is `line.q_from`, the last `line.q_to` when given; `None` where the solve
-/// failed. `Err(Stopped)` once `stop` is requested (checked per waypoint and inside each
+/// one, to the path tolerances ([`path_ik`]) or, failing that, to `ik`'s own. The first is
+/// `line.q_from`, the last `line.q_to` when given; `None` where the solve failed. `Err(Stopped)` once `stop` is requested (checked per waypoint and inside each
 /// solve).
 pub fn solve_line(
     robot: &RobotModel,
@@ -179,7 +179,10 @@ pub fn solve_line(
         let p = from.translation.vector.lerp(&to.translation.vector, s);
         let target =
             Isometry3::from_parts(Translation3::from(p), from.rotation.slerp(&to.rotation, s));
-        let solved = ik::solve_warm(robot, &target, &prev, ik, stop);
+        // The path tolerance first; where the arm cannot get that close (next to a
+        // singularity or a joint limit), the scene's acceptance tolerance.
+        let solved = ik::solve_warm(robot, &target, &prev, &path_ik(ik), stop)
+            .or_else(|_| ik::solve_warm(robot, &target, &prev, ik, stop));
         stop.check()?;
         match solved {
             Ok(sol) => {
@@ -201,8 +204,12 @@ pub fn line_waypoints(
     line: Line,
     stop: Stop,
 ) -> Result<Vec<Vec<f64>>, Stopped> {
-    let out = solve_line(robot, n, ik, line, stop)?;
-    // Fill unsolved waypoints by joint interpolation between solved neighbours.
+    Ok(fill_gaps(solve_line(robot, n, ik, line, stop)?))
+}
+
+/// The waypoints of [`solve_line`] with each unsolved one interpolated in joint space between
+/// its solved neighbours (the last solved one where none follows).
+fn fill_gaps(out: Vec<Option<Vec<f64>>>) -> Vec<Vec<f64>> {
     let solved: Vec<usize> = (0..out.len()).filter(|&i| out[i].is_some()).collect();
     let mut filled = Vec::with_capacity(out.len());
     for i in 0..out.len() {
@@ -227,7 +234,62 @@ pub fn line_waypoints(
         };
         filled.push(q);
     }
-    Ok(filled)
+    filled
+}
+
+/// The approach's waypoints from the pre-grasp pose to the grasp pose (`ends`), and the
+/// joint solution it ends on, where the lift starts.
+///
+/// Solved backwards first, from the candidate's grasp solution (the one its clearance was
+/// checked at, where the fingers close) out to the pre-grasp pose, and run forwards: the
+/// pre-grasp move then aims at its first waypoint. Solved forwards from the pre-grasp
+/// solution, the line may stay on another branch of a redundant arm than the grasp solution
+/// and end against joint limits, from which the lift has no solution (5 of 1000 default
+/// trials parked at the grasp; joining the grasp solution in the last step instead swung the
+/// arm through the cylinder). Where the backward line does not solve all the way (7 of 300
+/// free-axis trials) the forward one is taken; where neither does (2 of those 7), the forward
+/// one with its gaps filled in joint space and its last waypoint the grasp solution, as the
+/// approach was before.
+fn approach_waypoints(
+    robot: &RobotModel,
+    n: usize,
+    ik: &IkParams,
+    accepted: &AcceptedGrasp,
+    [pre_tcp, grasp_tcp]: [&Isometry3<f64>; 2],
+    stop: Stop,
+) -> Result<(Vec<Vec<f64>>, Vec<f64>), Stopped> {
+    let back = Line {
+        from: grasp_tcp,
+        to: pre_tcp,
+        q_from: &accepted.grasp.q,
+        q_to: None,
+    };
+    let back = solve_line(robot, n, ik, back, stop)?;
+    if back.iter().any(Option::is_none) {
+        let forward = Line {
+            from: pre_tcp,
+            to: grasp_tcp,
+            q_from: &accepted.pre.q,
+            q_to: None,
+        };
+        let solved = solve_line(robot, n, ik, forward, stop)?;
+        if solved.iter().all(Option::is_some) {
+            let forward = fill_gaps(solved);
+            let end = forward.last().expect("a waypoint").clone();
+            return Ok((forward, end));
+        }
+        // Neither line solves all the way: from the pre-grasp solution along the line
+        // where it solves, in joint space where it does not, onto the grasp solution.
+        let joined = Line {
+            q_to: Some(&accepted.grasp.q),
+            ..forward
+        };
+        let joined = line_waypoints(robot, n, ik, joined, stop)?;
+        return Ok((joined, accepted.grasp.q.clone()));
+    }
+    let mut approach = fill_gaps(back);
+    approach.reverse();
+    Ok((approach, accepted.grasp.q.clone()))
 }
 
 /// The scene sections a motion plan reads, borrowed from the scene, and the physics step.
@@ -260,36 +322,17 @@ pub fn plan(
         ik,
         dt,
     } = *cfg;
-    let AcceptedGrasp {
-        candidate: cand,
-        grasp,
-        ..
-    } = accepted;
+    let cand = &accepted.candidate;
     let pre_tcp = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
     let grasp_tcp = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
-    let ik = &path_ik(ik);
-    // The approach is solved backwards, from the candidate's grasp solution (the one its
-    // clearance was checked at, where the fingers close) out to the pre-grasp pose, and run
-    // forwards; the pre-grasp move aims at its first waypoint. Solved forwards from the
-    // pre-grasp solution, the line may stay on another branch of a redundant arm than the
-    // grasp solution and end against joint limits, from which the lift cannot be solved
-    // (5 of 1000 default trials ended with the arm parked at the grasp; joining the grasp
-    // solution in the last step instead swung the arm through the cylinder).
-    let back = Line {
-        from: &grasp_tcp,
-        to: &pre_tcp,
-        q_from: &grasp.q,
-        q_to: None,
-    };
     let n = motion.waypoints_over(motion.approach, dt);
-    let mut approach = line_waypoints(robot, n, ik, back, stop)?;
-    approach.reverse();
-    let grasped = &grasp.q;
+    let (approach, grasped) =
+        approach_waypoints(robot, n, ik, accepted, [&pre_tcp, &grasp_tcp], stop)?;
     let lift_tcp = Translation3::from(Vector3::z() * motion.lift_height) * grasp_tcp;
     let lift = Line {
         from: &grasp_tcp,
         to: &lift_tcp,
-        q_from: grasped,
+        q_from: &grasped,
         q_to: None,
     };
     let lift = line_waypoints(

@@ -127,8 +127,8 @@ pub struct Tugs {
     pub not_done: usize,
 }
 
-/// The tugs of a trial lifted to `lifted_tcp` at `lifted_q` (`ik_params`: the path IK of
-/// [`crate::sim::motion::path_ik`]), acceleration by acceleration: each moves the TCP along
+/// The tugs of a trial lifted to `lifted_tcp` at `lifted_q` (`ik_params`: the scene's IK;
+/// the lines are solved to [`crate::sim::motion::path_ik`]'s tolerances first), acceleration by acceleration: each moves the TCP along
 /// a straight line out by D and back, IK solved at every physics step (`dt`) of the
 /// minimum-jerk profile, warm-started along the path, so the TCP follows the line and its
 /// peak acceleration is the nominal one; the way back retraces it. A tug whose line does not
