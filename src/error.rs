@@ -18,6 +18,14 @@ pub enum HarnessError {
         /// What is wrong, naming the field (and line/column for syntax errors).
         message: String,
     },
+    /// A scene's `extends` chain cannot be resolved.
+    #[error("{file}: extends: {problem}")]
+    Extends {
+        /// The scene file whose `extends` fails.
+        file: PathBuf,
+        /// Why.
+        problem: ExtendsProblem,
+    },
     /// A URDF file is missing, malformed, or lacks a link/joint the scene names.
     #[error("{file}: {message}")]
     Urdf {
@@ -339,6 +347,31 @@ pub enum ShardsProblem {
         /// The number of shards.
         count: u64,
     },
+}
+
+/// Why a scene's `extends` cannot be resolved.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ExtendsProblem {
+    /// `extends` is not a string.
+    #[error("expected the parent scene's file name (a string), got a {0}")]
+    NotAString(&'static str),
+    /// The parent cannot be read.
+    #[error("cannot read the parent scene {} ({reason}); it is found relative to this file", .parent.display())]
+    Unreadable {
+        /// The parent, as this file names it joined to this file's folder.
+        parent: PathBuf,
+        /// The OS error.
+        reason: String,
+    },
+    /// The scene that extends another has no `name` of its own.
+    #[error("a scene that extends another needs its own `name` (name and description are never inherited)")]
+    NoName,
+    /// The chain comes back to a file it has read.
+    #[error("the chain of parents loops: {}", .0.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" -> "))]
+    Cycle(Vec<PathBuf>),
+    /// The chain is longer than the bound.
+    #[error("more than {0} scenes in the chain of parents")]
+    TooLong(usize),
 }
 
 /// Why a sweep folder does not fit what was asked.

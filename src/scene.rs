@@ -22,6 +22,8 @@ use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::{SimConfig, Thresholds};
 use crate::sim::world::WorldSpec;
 
+pub mod extends;
+
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
 
@@ -73,7 +75,8 @@ pub struct LoadedScene {
     pub scene: Scene,
     /// The scene file.
     pub path: PathBuf,
-    /// The raw text of the file (recorded with runs for replay).
+    /// The text of the file, or with an `extends` chain the resolved scene as TOML text
+    /// ([`extends::resolve`]); recorded with runs for resume, replay and check.
     pub text: String,
     /// `--set` overrides applied, as given.
     pub overrides: Vec<String>,
@@ -154,7 +157,7 @@ impl LoadedScene {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
@@ -191,9 +194,13 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene> {
     load_str(path, &text, overrides)
 }
 
-/// Parses a scene from text (`path` is used for messages and relative URDF paths).
+/// Parses a scene from text (`path` is used for messages, relative URDF paths and the
+/// `extends` parent, which is read from disk).
 pub fn load_str(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedScene> {
-    let scene = parse_with_position(path, text)?;
+    let resolved = extends::resolve(path, text)?;
+    let positions = resolved.is_none();
+    let text = resolved.as_deref().unwrap_or(text);
+    let scene = parse_with_position(path, text, positions)?;
     let scene = if overrides.is_empty() {
         scene
     } else {
@@ -208,13 +215,15 @@ pub fn load_str(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedS
     })
 }
 
-fn parse_with_position(path: &Path, text: &str) -> Result<Scene> {
+/// The scene in `text`; errors name the field and, with `positions` (the text is the
+/// file's, not a resolved `extends` chain), the line and column.
+fn parse_with_position(path: &Path, text: &str, positions: bool) -> Result<Scene> {
     let de = toml::Deserializer::new(text);
     serde_path_to_error::deserialize::<_, Scene>(de).map_err(|e| {
         let field = e.path().to_string();
         let inner = e.into_inner();
         let mut msg = String::new();
-        if let Some(span) = inner.span() {
+        if let Some(span) = inner.span().filter(|_| positions) {
             let (l, c) = line_col(text, span.start);
             msg.push_str(&format!("line {l}, column {c}: "));
         }
