@@ -133,3 +133,19 @@ fn free_axis_dynamic_seed_3_first_20_trials() {
         &["--scene", s, "--trials", "20", "--seed", "3"],
     );
 }
+
+/// The UR5e + 2F-85 (needs ../shared). Its golden file was written from a run of the scene
+/// in its full 127-line form (before it became an `extends` scene of the default): the
+/// short scene gives the same bytes.
+#[test]
+fn ur5e_2f85_dynamic_seed_1_first_20_trials() {
+    if shared().is_none() {
+        return;
+    }
+    let scene = scene("ur5e-2f85.toml");
+    let s = scene.to_str().unwrap();
+    check_golden(
+        "ur5e-2f85-dynamic-1-20-free",
+        &["--scene", s, "--trials", "20", "--seed", "1"],
+    );
+}

@@ -1,4 +1,5 @@
-//! Short scenes (`extends = "parent.toml"`): parents chain, are found
+//! Short scenes (`extends = "parent.toml"`): the shipped UR5e scene, now an `extends` scene
+//! of the default, loads to exactly the scene its 127-line form did; parents chain, are found
 //! relative to the file, merge field by field and may not loop; `run.json` records the
 //! resolved scene, so a parent edited after a run changes neither its replay nor its resume
 //! silently; every mistake is one `error:` line naming the file.
@@ -13,6 +14,30 @@ use grasp_harness::scene;
 /// The default scene (its URDF path absolute) as `parent.toml` in `dir`.
 fn parent(dir: &Path) -> std::path::PathBuf {
     write(dir, "parent.toml", &default_scene_text())
+}
+
+#[test]
+fn the_ur5e_scene_extends_the_default_and_loads_to_its_old_fields() {
+    if shared().is_none() {
+        return;
+    }
+    let short = scene::load(&scene("ur5e-2f85.toml"), &[]).unwrap();
+    assert!(
+        short.text.contains("extends chain resolved"),
+        "{}",
+        short.text
+    );
+    assert!(!short.text.contains("\nextends"), "{}", short.text);
+    // The scene as it was written in full before it became an `extends` scene.
+    let full = std::fs::read_to_string(repo().join("tests/golden/ur5e-2f85-full.toml")).unwrap();
+    let full = scene::load_str(&scene("ur5e-2f85.toml"), &full, &[]).unwrap();
+    assert_eq!(short.scene, full.scene);
+    let lines = std::fs::read_to_string(scene("ur5e-2f85.toml")).unwrap();
+    let fields = lines
+        .lines()
+        .filter(|l| l.contains('=') && !l.trim_start().starts_with('#'))
+        .count();
+    assert!(fields <= 20, "{fields} field lines");
 }
 
 #[test]
