@@ -9,10 +9,9 @@
 //! the home TCP above the table top (z ≥ 0).
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use parry3d::bounding_volume::BoundingVolume;
 use parry3d::shape::ShapeType;
 
-use crate::geometry::from_vector;
+use crate::robot::grasp_frame::pad_centre;
 use crate::robot::model::{shapes_closer, Drive, JointKind, JointLimits, LinkModel, RobotModel};
 
 /// The report of `grasp-harness robot`: readable text and the problems found.
@@ -60,17 +59,6 @@ impl TcpBetweenPads {
     pub fn holds(&self) -> bool {
         (0.0..=1.0).contains(&self.along) && self.off_line < self.half_opening
     }
-}
-
-/// The centre of a link's collision shapes' bounding box (in its frame), placed at `pose`.
-fn pad_centre(link: &LinkModel, pose: &Isometry3<f64>) -> Point3<f64> {
-    let bx = link
-        .shapes
-        .iter()
-        .map(|(p, s)| s.compute_aabb(p))
-        .reduce(|a, b| a.merged(&b));
-    let local = bx.map_or_else(Vector3::zeros, |b| from_vector(b.center()));
-    pose * Point3::from(local)
 }
 
 /// The checked self-collision pairs closer than `margin` at home with the gripper open.
@@ -374,7 +362,7 @@ fn value_text(kind: JointKind, v: f64) -> String {
 }
 
 /// Position, z-axis direction and roll-pitch-yaw of a pose.
-fn pose_text(p: &Isometry3<f64>) -> String {
+pub(crate) fn pose_text(p: &Isometry3<f64>) -> String {
     format!(
         "position {} m, z-axis {}, rpy {} deg",
         vec3(&p.translation.vector),
@@ -389,22 +377,22 @@ fn rpy_deg(p: &Isometry3<f64>) -> String {
     format!("({}, {}, {})", deg(r), deg(pi), deg(y))
 }
 
-fn vec3(v: &Vector3<f64>) -> String {
+pub(crate) fn vec3(v: &Vector3<f64>) -> String {
     format!("({}, {}, {})", num(v.x), num(v.y), num(v.z))
 }
 
 /// Up to 4 decimals, trailing zeros dropped, never "-0".
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     trimmed(x, 4)
 }
 
 /// Radians as degrees, up to 1 decimal.
-fn deg(x: f64) -> String {
+pub(crate) fn deg(x: f64) -> String {
     trimmed(x.to_degrees(), 1)
 }
 
 /// Metres as "80.0 mm".
-fn mm(x: f64) -> String {
+pub(crate) fn mm(x: f64) -> String {
     format!("{:.1} mm", x * 1000.0)
 }
 
@@ -422,12 +410,12 @@ fn trimmed(x: f64, decimals: usize) -> String {
     }
 }
 
-fn row(cells: &[&str]) -> Vec<String> {
+pub(crate) fn row(cells: &[&str]) -> Vec<String> {
     cells.iter().map(|c| c.to_string()).collect()
 }
 
 /// Rows as lines indented by two spaces, columns padded to their widest cell.
-fn table(rows: &[Vec<String>]) -> String {
+pub(crate) fn table(rows: &[Vec<String>]) -> String {
     let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
     let width = |c: usize| {
         rows.iter()

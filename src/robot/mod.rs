@@ -1,6 +1,7 @@
 //! The robot as kinematics: URDF reading and value checks, the kinematic model with its collision shapes,
 //! inverse kinematics, and the readable inspection of a loaded robot.
 
+pub mod grasp_frame;
 pub mod gripper;
 pub mod ik;
 pub mod inspect;

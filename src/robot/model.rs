@@ -502,7 +502,7 @@ impl RobotModel {
     }
 
     /// Whether the tree path between links `a` and `b` passes an arm joint.
-    fn arm_joint_between(&self, a: usize, b: usize) -> bool {
+    pub fn arm_joint_between(&self, a: usize, b: usize) -> bool {
         let pa: Vec<usize> = to_root(&self.links, a).collect();
         let pb: Vec<usize> = to_root(&self.links, b).collect();
         let common = pa.iter().find(|l| pb.contains(l)).copied();
