@@ -55,10 +55,17 @@ fn assert_one_problem(o: &std::process::Output, needles: &[&str]) {
     }
 }
 
+/// The default scene's TCP moved to the suggestion of `robot` (SPEC §1's TCP is 1 mm too
+/// shallow for its largest cylinders, a problem of its own): tests of other problems use it.
+const DEEP_TCP: &str = "robot.tcp_offset=[0.0,0.0,0.1074]";
+
 #[test]
 fn default_scene_report() {
     let o = robot("default.toml", &[]);
     let out = stdout(&o);
+    // SPEC §1's TCP: radii above 34 mm meet the palm (and are no_candidate in every run).
+    assert_one_problem(&o, &["the TCP is too shallow", "radius above 34.0 mm"]);
+    let o = robot("default.toml", &[DEEP_TCP]);
     assert_eq!(o.status.code(), Some(0), "{}{out}", stderr(&o));
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
     for i in 1..=7 {
@@ -117,7 +124,7 @@ fn tcp_far_outside_the_pads_is_a_problem() {
 fn home_in_self_collision_is_a_problem() {
     let o = robot(
         "default.toml",
-        &["robot.home=[0.0,0.0,0.0,-3.07,0.0,0.0,0.0]"],
+        &["robot.home=[0.0,0.0,0.0,-3.07,0.0,0.0,0.0]", DEEP_TCP],
     );
     assert_one_problem(
         &o,
@@ -136,9 +143,14 @@ fn home_outside_the_limits_is_the_loaders_message() {
 #[test]
 fn a_cylinder_wider_than_the_opening_is_a_problem() {
     let o = robot("default.toml", &["cylinder.radius.max=0.045"]);
-    assert_one_problem(
-        &o,
-        &["cylinder.radius.max", "does not fit the open gripper"],
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("problem: cylinder.radius.max: a cylinder of radius 0.045 (diameter 0.090 m) does not fit the open gripper"), "{err}");
+    // ... and its depth is more than any TCP on the pads can give.
+    assert!(
+        err.contains("problem: the TCP is too shallow")
+            && err.contains("no TCP on the pad faces clears it"),
+        "{err}"
     );
 }
 

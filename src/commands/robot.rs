@@ -5,8 +5,10 @@ use std::process::ExitCode;
 use crate::cli::{default_scene, RobotArgs};
 use crate::console::{say, warn_line};
 use crate::error::{HarnessError, Result};
+use crate::robot::grasp_frame::TcpNeeds;
 use crate::robot::inspect::{inspect, RobotReport};
 use crate::robot::model::RobotModel;
+use crate::robot::tcp_check::tcp_report;
 use crate::scene;
 use crate::sim::arm::PreparedArm;
 
@@ -45,6 +47,15 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
     // The physics arm's own checks, as a (default, dynamic) run makes them.
     PreparedArm::new(&model)?;
     let mut report = inspect(&model, s.acceptance.margin);
+    let needs = TcpNeeds {
+        radius_max: s.cylinder.radius.max,
+        half_height: s.cylinder.height.max / 2.0,
+        margin: s.acceptance.margin,
+    };
+    let (text, problems) = tcp_report(&model, needs);
+    report.text.push('\n');
+    report.text.push_str(&text);
+    report.problems.extend(problems);
     if let Err(m) = scene::check_opening(s, model.gripper.opening) {
         report.problems.push(m);
     }

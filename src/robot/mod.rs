@@ -6,5 +6,6 @@ pub mod gripper;
 pub mod ik;
 pub mod inspect;
 pub mod model;
+pub mod tcp_check;
 pub mod urdf;
 pub mod urdf_values;
