@@ -173,7 +173,8 @@ fn committed_baseline_matches_the_scenes() {
         ("ur5e-2f85", "ur5e-2f85.toml", "dynamic"),
     ] {
         let e = b.entry(name, mode).expect("entry");
-        let text = std::fs::read_to_string(scene(file)).unwrap();
+        // The text a run records: the file's, or with `extends` the resolved scene.
+        let text = grasp_harness::scene::load(&scene(file), &[]).unwrap().text;
         assert_eq!(
             e.scene_text, text,
             "results/baseline.json is stale for {name}/{mode}: regenerate it with `grasp-harness check --baseline results/baseline.json --write` and review the diff"
