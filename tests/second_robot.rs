@@ -171,6 +171,8 @@ fn a_pad_link_without_collision_geometry_is_an_error() {
 fn the_shared_folder_missing_is_a_clear_error() {
     let d = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(scene(UR)).unwrap();
+    // The scene extends default.toml, found beside it.
+    write(d.path(), "default.toml", &default_scene_text());
     let s = write(d.path(), "ur.toml", &text);
     let o = run_two_kinematic(&s, &d.path().join("out"), &[]);
     assert_bad_input(&o, &["ur5e.urdf", "shared/robots"]);
