@@ -116,8 +116,8 @@ pub fn attach(
         return Err(urdf_err(
             arm_path,
             format!(
-                "gripper.mount_link: no link `{mount}` in the arm URDF (it has: {})",
-                all.join(", ")
+                "gripper.mount_link: no link `{mount}` in the arm URDF; {}",
+                crate::robot::names::hint(mount, &all, "links")
             ),
         ));
     }

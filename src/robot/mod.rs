@@ -6,6 +6,7 @@ pub mod gripper;
 pub mod ik;
 pub mod inspect;
 pub mod model;
+pub mod names;
 pub mod tcp_check;
 pub mod urdf;
 pub mod urdf_values;

@@ -17,6 +17,7 @@ use parry3d::shape::SharedShape;
 use crate::error::{HarnessError, Result};
 use crate::geometry::MeshCollision;
 use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
+use crate::robot::names;
 use crate::robot::urdf::{read_urdf_with, urdf_err, UrdfIndex};
 use crate::validate::finite;
 use serde::{Deserialize, Serialize};
@@ -595,35 +596,30 @@ impl<'a> SceneNames<'a> {
     }
 }
 
-/// Every joint and link the scene names exists in the URDF.
+/// Every joint and link the scene names exists in the URDF; an unknown one is an error
+/// naming the nearest names and the ones the URDF has ([`names::hint`]).
 fn check_scene_names(
     urdf: &urdf_rs::Robot,
     index: &UrdfIndex,
     path: &Path,
     names: &SceneNames,
 ) -> Result<()> {
-    let all_joints = || {
-        let all: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
-        all.join(", ")
+    let joints: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
+    let links: Vec<&str> = urdf.links.iter().map(|l| l.name.as_str()).collect();
+    let no_joint = |field: &str, n: &str| {
+        urdf_err(
+            path,
+            format!(
+                "{field}: no joint `{n}` in the URDF; {}",
+                names::hint(n, &joints, "joints")
+            ),
+        )
     };
     if let Some(n) = names.arm.iter().find(|n| index.joint(n).is_none()) {
-        return Err(urdf_err(
-            path,
-            format!(
-                "robot.arm_joints: no joint `{n}` in the URDF (it has: {})",
-                all_joints()
-            ),
-        ));
+        return Err(no_joint("robot.arm_joints", n));
     }
     if index.joint(&names.drive).is_none() {
-        return Err(urdf_err(
-            path,
-            format!(
-                "gripper.drive_joint: no joint `{}` in the URDF (it has: {})",
-                names.drive,
-                all_joints()
-            ),
-        ));
+        return Err(no_joint("gripper.drive_joint", &names.drive));
     }
     if let Some(n) = names.arm.iter().find(|n| **n == names.drive) {
         return Err(urdf_err(
@@ -631,17 +627,20 @@ fn check_scene_names(
             format!("gripper.drive_joint: joint `{n}` is also in robot.arm_joints"),
         ));
     }
-    let links = names
+    let wanted = names
         .pads
         .iter()
         .map(|n| ("gripper.pad_links", n.as_str()))
         .chain(std::iter::once(("robot.tcp_link", names.tcp)))
         .chain(names.mount.map(|m| ("gripper.mount_link", m)));
-    for (field, n) in links {
+    for (field, n) in wanted {
         if index.link(n).is_none() {
             return Err(urdf_err(
                 path,
-                format!("{field}: no link `{n}` in the URDF"),
+                format!(
+                    "{field}: no link `{n}` in the URDF; {}",
+                    names::hint(n, &links, "links")
+                ),
             ));
         }
     }
