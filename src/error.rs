@@ -35,7 +35,7 @@ pub enum HarnessError {
         message: String,
     },
     /// The scene's home configuration lies outside an arm joint's limits in the URDF.
-    #[error("{file}: robot.home[{index}] = {value} is outside joint `{joint}` limits [{lower}, {upper}]")]
+    #[error("{file}: robot.home[{index}] = {value} is outside joint `{joint}` limits [{lower}, {upper}]{source_note}")]
     HomeOutsideLimits {
         /// The URDF file.
         file: PathBuf,
@@ -49,6 +49,9 @@ pub enum HarnessError {
         lower: f64,
         /// Its upper limit.
         upper: f64,
+        /// Where the value came from when not `robot.home` radians: " (robot.home_deg[3] =
+        /// 28.6)" or " (group_state `ready` of robot.srdf)"; else empty.
+        source_note: String,
     },
     /// A command-line argument is invalid.
     #[error("argument {arg}: {message}")]

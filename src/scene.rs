@@ -132,12 +132,16 @@ impl LoadedScene {
     }
 
     /// The robot's URDF files (arm, and a separate gripper if any), resolved against the
-    /// scene file's folder.
+    /// scene file's folder; `package://` URIs are looked for in `robot.package_paths`, then
+    /// in `ROS_PACKAGE_PATH`'s folders.
     pub fn robot_files(&self) -> RobotFiles {
+        let mut package_paths = self.package_paths();
+        package_paths.extend(crate::robot::urdf::ros_package_path());
         RobotFiles {
             arm: self.urdf_path(),
             gripper: self.scene.gripper.urdf.as_ref().map(|g| self.dir().join(g)),
-            package_paths: self.package_paths(),
+            package_paths,
+            srdf: self.scene.robot.srdf.as_ref().map(|s| self.dir().join(s)),
         }
     }
 

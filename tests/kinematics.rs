@@ -35,6 +35,7 @@ fn project_panda_matches_the_real_panda_fk() {
         arm: shared.join("robots/franka_panda/panda.urdf"),
         gripper: None,
         package_paths: Vec::new(),
+        srdf: None,
     };
     let theirs = RobotModel::load(&files, &cfg, &loaded.scene.gripper).unwrap();
     // The real URDF's OBJ meshes became convex hulls: geometry loaded, none dropped.

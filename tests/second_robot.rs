@@ -267,9 +267,8 @@ fn a_moved_base_moves_kinematics_and_physics_together() {
     let mut moved = s.scene.robot.clone();
     moved.base_xyz = [0.03, 0.0, 0.0];
     let at = |cfg| {
-        RobotModel::load(&s.robot_files(), cfg, &s.scene.gripper)
-            .unwrap()
-            .tcp_pose(&s.scene.robot.home)
+        let m = RobotModel::load(&s.robot_files(), cfg, &s.scene.gripper).unwrap();
+        m.tcp_pose(&m.home)
     };
     let shift = at(&moved).translation.vector - at(&s.scene.robot).translation.vector;
     assert!((shift - nalgebra::Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12);

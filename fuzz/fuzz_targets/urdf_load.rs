@@ -16,7 +16,9 @@ fuzz_target!(|data: &[u8]| {
         tcp_rpy: [0.0; 3],
         base_xyz: [0.0; 3],
         base_rpy: [0.0; 3],
-        home: vec![0.0, 0.0],
+        home: Some(vec![0.0, 0.0].into()),
+        home_deg: None,
+        srdf: None,
         package_paths: Vec::new(),
         mesh_collision: Default::default(),
     };

@@ -278,6 +278,18 @@ fn pair_section(model: &RobotModel, contacts: &[(usize, usize)], margin: f64) ->
         .map(|&(a, b)| vec![model.links[a].name.clone(), model.links[b].name.clone()])
         .collect();
     s.push_str(&table(&rows));
+    if !model.srdf_pairs.is_empty() {
+        s.push_str(&format!(
+            "{} pairs disabled by robot.srdf (disable_collisions), never checked:\n",
+            model.srdf_pairs.len()
+        ));
+        let rows: Vec<Vec<String>> = model
+            .srdf_pairs
+            .iter()
+            .map(|&(a, b)| vec![model.links[a].name.clone(), model.links[b].name.clone()])
+            .collect();
+        s.push_str(&table(&rows));
+    }
     s.push_str(&match contacts {
         [] => format!(
             "at home (gripper open): no checked pair closer than {}\n",

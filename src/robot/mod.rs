@@ -7,6 +7,7 @@ pub mod ik;
 pub mod inspect;
 pub mod model;
 pub mod names;
+pub mod srdf;
 pub mod tcp_check;
 pub mod urdf;
 pub mod urdf_values;

@@ -18,6 +18,7 @@ use crate::error::{HarnessError, Result};
 use crate::geometry::MeshCollision;
 use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
 use crate::robot::names;
+use crate::robot::srdf::Srdf;
 use crate::robot::urdf::{read_urdf_with, urdf_err, UrdfIndex};
 use crate::validate::finite;
 use serde::{Deserialize, Serialize};
@@ -46,8 +47,19 @@ pub struct RobotConfig {
     /// ... and rotation, URDF roll-pitch-yaw, radians.
     #[serde(default)]
     pub base_rpy: [f64; 3],
-    /// Home configuration of the arm joints, radians.
-    pub home: Vec<f64>,
+    /// Home configuration of the arm joints: radians (`[0.0, -0.785, ...]`), or the name of
+    /// a `group_state` of `robot.srdf` (`"ready"`). Give it or `home_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub home: Option<Home>,
+    /// Home configuration in degrees (a prismatic arm joint's value in metres), instead of
+    /// `home`. Optional. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub home_deg: Option<Vec<f64>>,
+    /// A MoveIt SRDF beside the URDF, relative to the scene file: its `disable_collisions`
+    /// pairs are not checked for self-collision (`robot` lists them) and its `group_state`
+    /// poses can be named as `home`. Optional. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub srdf: Option<PathBuf>,
     /// Extra folders searched for `package://NAME/...` mesh URIs (after the URDF's folder
     /// and its ancestors), relative to the scene file's folder. Optional, default none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -66,15 +78,35 @@ impl RobotConfig {
         if self.arm_joints.is_empty() {
             return Err("robot.arm_joints: must name at least one joint".into());
         }
-        if self.home.len() != self.arm_joints.len() {
-            return Err(format!(
-                "robot.home: expected {} values (one per arm joint), got {}",
-                self.arm_joints.len(),
-                self.home.len()
-            ));
-        }
-        for (i, q) in self.home.iter().enumerate() {
-            finite(&format!("robot.home[{i}]"), *q)?;
+        let (field, values) = match (&self.home, &self.home_deg) {
+            (Some(_), Some(_)) => {
+                return Err("robot.home and robot.home_deg: give one of them, not both".into())
+            }
+            (None, None) => return Err(
+                "robot.home: missing (radians, `home = [...]`; degrees, `home_deg = [...]`; or an SRDF group_state, `home = \"ready\"` with robot.srdf)".into(),
+            ),
+            (Some(Home::Named(n)), None) => {
+                if self.srdf.is_none() {
+                    return Err(format!(
+                        "robot.home = \"{n}\" names an SRDF group_state, but robot.srdf is not set"
+                    ));
+                }
+                ("home", None)
+            }
+            (Some(Home::Radians(v)), None) => ("home", Some(v)),
+            (None, Some(v)) => ("home_deg", Some(v)),
+        };
+        if let Some(values) = values {
+            if values.len() != self.arm_joints.len() {
+                return Err(format!(
+                    "robot.{field}: expected {} values (one per arm joint), got {}",
+                    self.arm_joints.len(),
+                    values.len()
+                ));
+            }
+            for (i, q) in values.iter().enumerate() {
+                finite(&format!("robot.{field}[{i}]"), *q)?;
+            }
         }
         let mut seen = std::collections::HashSet::new();
         if let Some(n) = self.arm_joints.iter().find(|n| !seen.insert(n.as_str())) {
@@ -97,6 +129,50 @@ impl RobotConfig {
     pub fn base_pose(&self) -> Option<Isometry3<f64>> {
         (self.base_xyz != [0.0; 3] || self.base_rpy != [0.0; 3])
             .then(|| xyz_rpy(&self.base_xyz, &self.base_rpy))
+    }
+}
+
+/// `robot.home`: radians, one per arm joint, or the name of an SRDF `group_state`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Home {
+    /// Radians (metres for a prismatic arm joint), in `robot.arm_joints` order.
+    Radians(Vec<f64>),
+    /// A `group_state` of `robot.srdf`.
+    Named(String),
+}
+
+impl From<Vec<f64>> for Home {
+    fn from(v: Vec<f64>) -> Self {
+        Home::Radians(v)
+    }
+}
+
+impl<'de> Deserialize<'de> for Home {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Home;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "an array of radians, one per arm joint, or the name of an SRDF group_state",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<Home, E> {
+                Ok(Home::Named(v.to_string()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Home, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(Home::Radians(v))
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 
@@ -245,7 +321,10 @@ pub struct RobotModel {
     /// Link index pairs checked for self-collision (both have shapes, not parent and child,
     /// not skipped as a gripper pair that touches in its range).
     pub self_pairs: Vec<(usize, usize)>,
-    /// Home configuration.
+    /// The `disable_collisions` pairs of `robot.srdf` (model link indices, lower first, in
+    /// the SRDF's order): never in `self_pairs`.
+    pub srdf_pairs: Vec<(usize, usize)>,
+    /// Home configuration, in the joints' units (radians; metres for a prismatic joint).
     pub home: Vec<f64>,
     /// Arm joint names.
     pub arm_joint_names: Vec<String>,
@@ -263,6 +342,8 @@ pub struct RobotFiles {
     pub gripper: Option<PathBuf>,
     /// Extra folders searched for `package://` meshes (`robot.package_paths`, resolved).
     pub package_paths: Vec<PathBuf>,
+    /// The SRDF (`robot.srdf`, resolved).
+    pub srdf: Option<PathBuf>,
 }
 
 impl RobotModel {
@@ -273,7 +354,18 @@ impl RobotModel {
             let gripper_urdf = read_urdf_with(g, &files.package_paths)?;
             urdf = attach(urdf, gripper_urdf, &files.arm, g, gripper)?;
         }
-        Self::from_urdf(urdf, &files.arm, cfg, gripper)
+        let srdf = files.srdf.as_deref().map(Srdf::read).transpose()?;
+        Self::from_urdf_with(urdf, &files.arm, cfg, gripper, srdf.as_ref())
+    }
+
+    /// [`Self::from_urdf_with`] without an SRDF.
+    pub fn from_urdf(
+        urdf: urdf_rs::Robot,
+        path: &Path,
+        cfg: &RobotConfig,
+        gcfg: &GripperConfig,
+    ) -> Result<Self> {
+        Self::from_urdf_with(urdf, path, cfg, gcfg, None)
     }
 
     /// Builds the model from a parsed URDF (mesh paths already resolved), in one pass that
@@ -281,11 +373,15 @@ impl RobotModel {
     /// scene uses, joint types, limits and efforts, the mimic followers of the gripper's
     /// drive and the pads' collision geometry. Errors name `path` and the joint or link
     /// (exit code 2).
-    pub fn from_urdf(
+    ///
+    /// With `srdf` (`robot.srdf`), its `disable_collisions` pairs are not checked (they are
+    /// listed in [`Self::srdf_pairs`]) and `robot.home` may name one of its `group_state`s.
+    pub fn from_urdf_with(
         urdf: urdf_rs::Robot,
         path: &Path,
         cfg: &RobotConfig,
         gcfg: &GripperConfig,
+        srdf: Option<&Srdf>,
     ) -> Result<Self> {
         let index = UrdfIndex::new(&urdf, path)?;
         let names = SceneNames::of(cfg, gcfg);
@@ -320,13 +416,19 @@ impl RobotModel {
             .iter()
             .map(|n| joint_limits(&urdf.joints[index.joint(n).expect("checked")], path))
             .collect::<Result<Vec<_>>>()?;
-        check_home(&arm_limits, path, cfg)?;
+        let home = home_values(&urdf, &index, path, cfg, srdf)?;
+        check_home(&home, &arm_limits, path, cfg)?;
         let arm_joint_links: Vec<usize> = cfg.arm_joints.iter().map(|n| joint_link(n)).collect();
         check_arm_motors(&arm_limits, path, cfg)?;
         let pads = [link_named(&names.pads[0]), link_named(&names.pads[1])];
         let gripper = gripper_joints(&urdf, &links, &mimics, &model_of, &index, path)?;
         check_gripper(&links, &gripper, &pads, path, gcfg)?;
-        let self_pairs = self_collision_pairs(&links);
+        let mut self_pairs = self_collision_pairs(&links);
+        let srdf_pairs = match srdf {
+            Some(s) => srdf_pairs(s, &links, gcfg)?,
+            None => Vec::new(),
+        };
+        self_pairs.retain(|p| !srdf_pairs.contains(p));
         let mut model = RobotModel {
             urdf,
             urdf_path: path.to_path_buf(),
@@ -347,7 +449,8 @@ impl RobotModel {
                 skipped_pairs: Vec::new(),
             },
             self_pairs,
-            home: cfg.home.clone(),
+            srdf_pairs,
+            home,
             arm_joint_names: cfg.arm_joints.clone(),
             mesh_collision: cfg.mesh_collision,
         };
@@ -791,9 +894,54 @@ fn joint_limits(j: &urdf_rs::Joint, path: &Path) -> Result<JointLimits> {
 }
 
 /// The home configuration lies inside the arm's joint limits.
-fn check_home(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Result<()> {
-    for (i, (q, l)) in cfg.home.iter().zip(arm_limits).enumerate() {
+/// The model link pairs of the SRDF's `disable_collisions` (lower index first, each once):
+/// a name is the robot's link of that name, or with a separate gripper URDF that name with
+/// `gripper.prefix` (an SRDF written for the gripper alone). An unknown name is an error
+/// naming the nearest links.
+fn srdf_pairs(srdf: &Srdf, links: &[LinkModel], g: &GripperConfig) -> Result<Vec<(usize, usize)>> {
+    let find = |n: &str| {
+        let prefixed = g.urdf.as_ref().map(|_| format!("{}{n}", g.prefix));
+        links
+            .iter()
+            .position(|l| l.name == n)
+            .or_else(|| prefixed.and_then(|p| links.iter().position(|l| l.name == p)))
+    };
+    let all: Vec<&str> = links.iter().map(|l| l.name.as_str()).collect();
+    let mut out = Vec::new();
+    for (a, b) in &srdf.disabled {
+        let mut ends = [0; 2];
+        for (k, n) in [a, b].into_iter().enumerate() {
+            ends[k] = find(n).ok_or_else(|| {
+                HarnessError::Scene {
+                    file: srdf.path.clone(),
+                    message: format!(
+                        "robot.srdf: <disable_collisions link1=\"{a}\" link2=\"{b}\">: no link `{n}` in the robot; {}",
+                        names::hint(n, &all, "links")
+                    ),
+                }
+            })?;
+        }
+        let p = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+        if p.0 != p.1 && !out.contains(&p) {
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
+fn check_home(
+    home: &[f64],
+    arm_limits: &[JointLimits],
+    path: &Path,
+    cfg: &RobotConfig,
+) -> Result<()> {
+    for (i, (q, l)) in home.iter().zip(arm_limits).enumerate() {
         if *q < l.lower || *q > l.upper {
+            let source_note = match (&cfg.home, &cfg.home_deg) {
+                (_, Some(deg)) => format!(" (robot.home_deg[{i}] = {})", deg[i]),
+                (Some(Home::Named(n)), _) => format!(" (group_state `{n}` of robot.srdf)"),
+                _ => String::new(),
+            };
             return Err(HarnessError::HomeOutsideLimits {
                 file: path.to_path_buf(),
                 index: i,
@@ -801,10 +949,48 @@ fn check_home(arm_limits: &[JointLimits], path: &Path, cfg: &RobotConfig) -> Res
                 joint: cfg.arm_joints[i].clone(),
                 lower: l.lower,
                 upper: l.upper,
+                source_note,
             });
         }
     }
     Ok(())
+}
+
+/// The home configuration, in the joints' units (radians, metres): `robot.home` as given,
+/// `robot.home_deg` with each revolute joint's degrees made radians, or the `group_state`
+/// of `srdf` that `robot.home` names.
+fn home_values(
+    urdf: &urdf_rs::Robot,
+    index: &UrdfIndex,
+    path: &Path,
+    cfg: &RobotConfig,
+    srdf: Option<&Srdf>,
+) -> Result<Vec<f64>> {
+    match (&cfg.home, &cfg.home_deg) {
+        (_, Some(deg)) => Ok(cfg
+            .arm_joints
+            .iter()
+            .zip(deg)
+            .map(|(n, d)| {
+                let j = &urdf.joints[index.joint(n).expect("checked names")];
+                match j.joint_type {
+                    urdf_rs::JointType::Prismatic => *d,
+                    _ => d.to_radians(),
+                }
+            })
+            .collect()),
+        (Some(Home::Radians(v)), None) => Ok(v.clone()),
+        (Some(Home::Named(n)), None) => match srdf {
+            Some(s) => s.home(n, &cfg.arm_joints),
+            None => Err(urdf_err(
+                path,
+                format!(
+                    "robot.home = \"{n}\" names an SRDF group_state, but robot.srdf is not set"
+                ),
+            )),
+        },
+        (None, None) => Err(urdf_err(path, "robot.home: missing")),
+    }
 }
 
 /// Every arm joint has a finite effort limit > 0 (the physics motor's max force).

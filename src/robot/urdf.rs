@@ -69,7 +69,57 @@ pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
 pub fn read_urdf_with(path: &Path, package_paths: &[PathBuf]) -> Result<urdf_rs::Robot> {
     let text =
         std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading URDF", e))?;
+    if let Some(m) = xacro_message(path, &text, "urdf") {
+        return Err(urdf_err(path, m));
+    }
     parse_urdf_with(&text, path, package_paths)
+}
+
+/// The one-line message for a xacro file given where a URDF (`kind` "urdf") or SRDF
+/// ("srdf") is expected: by its `.xacro` name, or by xacro markup in its text (a `<xacro:`
+/// element, a `$(find ...)` or `$(arg ...)`). It gives the command that expands it. None for a file
+/// that is neither.
+pub fn xacro_message(path: &Path, text: &str, kind: &str) -> Option<String> {
+    let named = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xacro"));
+    // A namespace declaration alone is common in expanded files; xacro elements and
+    // substitution args are not.
+    let markup = text.contains("<xacro:") || text.contains("$(find ") || text.contains("$(arg ");
+    if !named && !markup {
+        return None;
+    }
+    let file = path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let stem = file
+        .strip_suffix(".xacro")
+        .unwrap_or(&file)
+        .trim_end_matches(&format!(".{kind}"));
+    let out = path.with_file_name(format!("{stem}.{kind}"));
+    let fields = if kind == "urdf" {
+        "robot.urdf or gripper.urdf"
+    } else {
+        "robot.srdf"
+    };
+    Some(format!(
+        "this is a xacro file (ROS macros), not a plain {}: expand it first with `xacro {} > {}` (pip install xacro, or `ros2 run xacro xacro`; add the arguments it needs as name:=value) and name the result in the scene ({fields})",
+        kind.to_uppercase(),
+        path.display(),
+        out.display(),
+    ))
+}
+
+/// The folders of the `ROS_PACKAGE_PATH` environment variable (searched for `package://`
+/// URIs after `robot.package_paths`), in order; none when it is unset or empty.
+pub fn ros_package_path() -> Vec<PathBuf> {
+    std::env::var_os("ROS_PACKAGE_PATH")
+        .map(|v| {
+            std::env::split_paths(&v)
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 /// Parses URDF text as if read from `path` (mesh URIs resolve against its folder). A
@@ -113,10 +163,15 @@ pub fn parse_urdf_with(
                     ));
                 }
                 *filename = resolved(filename, &dir, package_paths).map_err(|tried| {
+                    let more = if filename.starts_with("package://") {
+                        "; a package:// URI is also looked for in robot.package_paths and ROS_PACKAGE_PATH"
+                    } else {
+                        ""
+                    };
                     urdf_err(
                         path,
                         format!(
-                            "link `{}`: mesh `{filename}` not found (tried {tried})",
+                            "link `{}`: mesh `{filename}` not found (tried {tried}){more}",
                             link.name
                         ),
                     )

@@ -43,6 +43,7 @@ pub fn input_files(
     for p in [scene.to_path_buf(), urdfs.arm.clone()]
         .into_iter()
         .chain(urdfs.gripper.clone())
+        .chain(urdfs.srdf.clone())
         .chain(meshes)
     {
         let f = digest(&absolute(&p))?;

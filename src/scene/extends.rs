@@ -9,6 +9,8 @@
 //! - a `[robot]` that names its own `urdf` replaces the parent's `[robot]` whole, and a
 //!   `[gripper]` that names its own `urdf` or `drive_joint` replaces the parent's
 //!   `[gripper]` whole: the joint names, TCP and home of the parent belong to its robot;
+//! - `robot.home` and `robot.home_deg` are one setting: a child giving either drops both of
+//!   the parent's;
 //! - the parent's file paths (`robot.urdf`, `robot.srdf`, `robot.package_paths`,
 //!   `gripper.urdf`) are made relative to the child's folder, so they name the same files.
 //!
@@ -128,6 +130,15 @@ fn merge(mut base: toml::Table, over: toml::Table) -> toml::Table {
         if whole {
             base.insert(key, value);
         } else {
+            // `home` and `home_deg` are one setting in two units: the child's replaces both.
+            if let (Some(toml::Value::Table(b)), toml::Value::Table(o)) =
+                (base.get_mut(&key), &value)
+            {
+                if key == "robot" && (o.contains_key("home") || o.contains_key("home_deg")) {
+                    b.remove("home");
+                    b.remove("home_deg");
+                }
+            }
             merge_value(&mut base, key, value);
         }
     }
