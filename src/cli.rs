@@ -223,6 +223,14 @@ pub struct RobotArgs {
     /// Override a scene field by its dotted TOML path, as for `run` (repeatable).
     #[arg(long = "set", value_name = "SECTION.FIELD=VALUE")]
     pub set: Vec<String>,
+    /// Also run the first N kinematic trials: the candidates' rejections counted by link
+    /// and joint, and a warning when home or the path to the pre-grasp pose comes near the
+    /// trials' cylinders.
+    #[arg(long, value_name = "N")]
+    pub preview: Option<u64>,
+    /// Run seed of the preview's trials.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
 }
 
 /// Options of `run`.

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use crate::cli::{default_scene, RobotArgs};
 use crate::console::{say, warn_line};
 use crate::error::{HarnessError, Result};
+use crate::grasp::preview::Preview;
 use crate::robot::grasp_frame::TcpNeeds;
 use crate::robot::inspect::{inspect, RobotReport};
 use crate::robot::model::RobotModel;
@@ -12,11 +13,14 @@ use crate::robot::tcp_check::tcp_report;
 use crate::scene;
 use crate::sim::arm::PreparedArm;
 
-/// `robot` as a command: the report on stdout, each problem a `problem:` line on stderr;
-/// exit 2 when there are problems.
+/// `robot` as a command: the report on stdout, each warning a `warning:` line and each
+/// problem a `problem:` line on stderr; exit 2 when there are problems.
 pub fn robot_command(a: &RobotArgs) -> Result<ExitCode> {
     let rep = robot(a)?;
     say(&rep.text);
+    for w in &rep.warnings {
+        warn_line(&format!("warning: {w}"));
+    }
     for p in &rep.problems {
         warn_line(&format!("problem: {p}"));
     }
@@ -39,6 +43,7 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
             return Ok(RobotReport {
                 text: String::new(),
                 problems: vec![e.to_string()],
+                warnings: Vec::new(),
             })
         }
         Err(e) => return Err(e),
@@ -58,6 +63,21 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
     report.problems.extend(problems);
     if let Err(m) = scene::check_opening(s, model.gripper.opening) {
         report.problems.push(m);
+    }
+    if let Some(n) = a.preview {
+        // The trials need the robot a run loads: with problems a preview may not load.
+        match Preview::run(&loaded, n, a.seed) {
+            Ok(p) => {
+                report.text.push('\n');
+                report.text.push_str(&p.text(&model));
+                report.warnings.extend(p.warnings(
+                    &model,
+                    s.acceptance.margin,
+                    s.cylinder.height.max,
+                ));
+            }
+            Err(e) => report.text.push_str(&format!("\npreview: not run ({e})\n")),
+        }
     }
     Ok(report)
 }

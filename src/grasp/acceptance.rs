@@ -69,6 +69,18 @@ impl Rejection {
     }
 }
 
+/// Where a candidate was rejected (model link and arm joint indices).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Culprit {
+    /// The link that came within the margin of the table or the cylinder.
+    Link(usize),
+    /// The two links within the margin of each other.
+    Pair(usize, usize),
+    /// The arm joint (index in `robot.arm_joints`) farthest outside its limits in the
+    /// solution IK finds without them.
+    Joint(usize),
+}
+
 /// The static obstacles of one trial as parry shapes.
 pub struct Obstacles {
     table_pose: Pose,
@@ -144,10 +156,21 @@ impl<'a> Checker<'a> {
     }
 
     /// The first failed check at arm configuration `q` with fingers at `finger`, if any.
+    pub fn check(&self, q: &[f64], finger: f64, obs: &Obstacles) -> Option<Rejection> {
+        self.first_failure(q, finger, obs).map(|(r, _)| r)
+    }
+
+    /// [`Self::check`] with where it failed: the link that comes within the margin of the
+    /// table or the cylinder (the first in link order), or the self-collision pair.
     ///
     /// Every shape's world AABB, loosened by half the margin, prefilters the exact GJK
     /// distance: two loosened boxes that do not overlap are more than the margin apart.
-    pub fn check(&self, q: &[f64], finger: f64, obs: &Obstacles) -> Option<Rejection> {
+    pub fn first_failure(
+        &self,
+        q: &[f64],
+        finger: f64,
+        obs: &Obstacles,
+    ) -> Option<(Rejection, Culprit)> {
         let half = self.margin / 2.0;
         let links = &self.robot.links;
         let mut shapes: Vec<Vec<(Pose, Aabb)>> = Vec::with_capacity(links.len());
@@ -179,12 +202,13 @@ impl<'a> Checker<'a> {
                         b.intersects(bx) && near(p, s, pose, shape, self.margin)
                     })
         };
-        if (0..links.len()).any(|i| self.moving[i] && hits(i, &table_pose, &table_box, &obs.table))
+        if let Some(i) = (0..links.len())
+            .find(|&i| self.moving[i] && hits(i, &table_pose, &table_box, &obs.table))
         {
-            return Some(Rejection::Table);
+            return Some((Rejection::Table, Culprit::Link(i)));
         }
-        if (0..links.len()).any(|i| hits(i, &cyl_pose, &cyl_box, &obs.cylinder)) {
-            return Some(Rejection::Cylinder);
+        if let Some(i) = (0..links.len()).find(|&i| hits(i, &cyl_pose, &cyl_box, &obs.cylinder)) {
+            return Some((Rejection::Cylinder, Culprit::Link(i)));
         }
         if self.self_collision {
             for &(a, b) in &self.robot.self_pairs {
@@ -200,7 +224,7 @@ impl<'a> Checker<'a> {
                     }
                     for ((_, sb), (pb, xb)) in links[b].shapes.iter().zip(&shapes[b]) {
                         if xa.intersects(xb) && near(pa, sa, pb, sb, self.margin) {
-                            return Some(Rejection::SelfCollision);
+                            return Some((Rejection::SelfCollision, Culprit::Pair(a, b)));
                         }
                     }
                 }

@@ -4,7 +4,7 @@
 
 use nalgebra::Isometry3;
 
-use crate::grasp::acceptance::{AcceptanceConfig, Checker, Obstacles, Rejection};
+use crate::grasp::acceptance::{AcceptanceConfig, Checker, Culprit, Obstacles, Rejection};
 use crate::grasp::sampling::{Cylinder, TableConfig, TrialRng};
 use crate::grasp::seed::{self, GraspCandidate, SweepParams};
 use crate::robot::ik::{self, IkFailureKind, IkParams, IkSolution};
@@ -42,6 +42,9 @@ pub struct RejectedCandidate {
     pub index: usize,
     /// Why it was rejected.
     pub reason: Rejection,
+    /// Where: the link or pair too near, or the joint outside its limits (None when IK
+    /// found no solution at all).
+    pub culprit: Option<Culprit>,
 }
 
 /// The result of the candidate sweep.
@@ -57,10 +60,10 @@ pub struct SweepResult {
     pub log: Vec<RejectedCandidate>,
 }
 
-fn reject_of(kind: IkFailureKind) -> Rejection {
-    match kind {
-        IkFailureKind::NotConverged => Rejection::Ik,
-        IkFailureKind::Limits => Rejection::Limits,
+fn reject_of(f: ik::IkFailure) -> (Rejection, Option<Culprit>) {
+    match f.kind {
+        IkFailureKind::NotConverged => (Rejection::Ik, None),
+        IkFailureKind::Limits => (Rejection::Limits, f.outside.map(Culprit::Joint)),
     }
 }
 
@@ -91,15 +94,15 @@ pub fn search(
         let pre_target = Isometry3::from_parts(cand.position.coords.into(), cand.rotation.into());
         let grasp_target = Isometry3::from_parts(cyl.center.coords.into(), cand.rotation.into());
         let verdict = (|| {
-            let pre = ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng, stop)
-                .map_err(|f| reject_of(f.kind))?;
-            if let Some(r) = checker.check(&pre.q, open, &obs) {
-                return Err(r);
+            let pre =
+                ik::solve(robot, &pre_target, &robot.home, cfg.ik, rng, stop).map_err(reject_of)?;
+            if let Some((r, c)) = checker.first_failure(&pre.q, open, &obs) {
+                return Err((r, Some(c)));
             }
-            let grasp = ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng, stop)
-                .map_err(|f| reject_of(f.kind))?;
-            if let Some(r) = checker.check(&grasp.q, open, &obs) {
-                return Err(r);
+            let grasp =
+                ik::solve(robot, &grasp_target, &pre.q, cfg.ik, rng, stop).map_err(reject_of)?;
+            if let Some((r, c)) = checker.first_failure(&grasp.q, open, &obs) {
+                return Err((r, Some(c)));
             }
             Ok((pre, grasp))
         })();
@@ -114,12 +117,13 @@ pub fn search(
                 });
                 return Ok(out);
             }
-            Err(r) => {
+            Err((r, culprit)) => {
                 let i = Rejection::ALL.iter().position(|x| *x == r).expect("listed");
                 out.rejections[i] += 1;
                 out.log.push(RejectedCandidate {
                     index: cand.index,
                     reason: r,
+                    culprit,
                 });
             }
         }

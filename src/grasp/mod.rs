@@ -4,5 +4,6 @@
 
 pub mod acceptance;
 pub mod candidates;
+pub mod preview;
 pub mod sampling;
 pub mod seed;

@@ -106,6 +106,9 @@ pub struct IkFailure {
     pub pos_err: f64,
     /// Best rotation residual, radians.
     pub rot_err: f64,
+    /// With [`IkFailureKind::Limits`], the arm joint farthest outside its limits in the
+    /// solution found without them.
+    pub outside: Option<usize>,
 }
 
 /// Position and rotation residuals of `q` against `target`.
@@ -281,17 +284,29 @@ pub fn solve<R: Rng>(
     // Diagnose: would it converge without the limits? (One attempt from the seed.)
     let free = attempt(robot, target, seed, params, false, stop);
     iterations += free.iterations;
-    let kind = if free.pos_err <= params.pos_tol && free.rot_err <= params.rot_tol {
-        IkFailureKind::Limits
+    let (kind, outside) = if free.pos_err <= params.pos_tol && free.rot_err <= params.rot_tol {
+        (IkFailureKind::Limits, farthest_outside(robot, &free.q))
     } else {
-        IkFailureKind::NotConverged
+        (IkFailureKind::NotConverged, None)
     };
     Err(IkFailure {
         kind,
         iterations,
         pos_err: best.0,
         rot_err: best.1,
+        outside,
     })
+}
+
+/// The arm joint of `q` farthest outside its limits, if any is.
+fn farthest_outside(robot: &RobotModel, q: &[f64]) -> Option<usize> {
+    q.iter()
+        .zip(&robot.arm_limits)
+        .map(|(v, l)| (l.lower - v).max(v - l.upper))
+        .enumerate()
+        .filter(|(_, over)| *over > 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }
 
 /// A single warm-started attempt without restarts (for waypoints along a line, where the
@@ -317,6 +332,7 @@ pub fn solve_warm(
             iterations: a.iterations,
             pos_err: a.pos_err,
             rot_err: a.rot_err,
+            outside: None,
         })
     }
 }

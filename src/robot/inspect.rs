@@ -21,6 +21,9 @@ pub struct RobotReport {
     pub text: String,
     /// Every problem found, one line each, without the `problem: ` prefix.
     pub problems: Vec<String>,
+    /// Warnings (of `--preview`), one line each, without the `warning: ` prefix: they do
+    /// not change the exit code.
+    pub warnings: Vec<String>,
 }
 
 /// Where the TCP lies relative to the pads with the gripper at `gripper.open` (arm at home).
@@ -90,6 +93,7 @@ pub fn inspect(model: &RobotModel, margin: f64) -> RobotReport {
     RobotReport {
         text,
         problems: problems(model, &contacts, &between, margin),
+        warnings: Vec::new(),
     }
 }
 
