@@ -49,8 +49,8 @@ pub enum HarnessError {
         lower: f64,
         /// Its upper limit.
         upper: f64,
-        /// Where the value came from when not `robot.home` radians: " (robot.home_deg[3] =
-        /// 28.6)" or " (group_state `ready` of robot.srdf)"; else empty.
+        /// Where the value came from when not `robot.home` radians: `" (robot.home_deg[3] =
+        /// 28.6)"` or ``" (group_state `ready` of robot.srdf)"``; else empty.
         source_note: String,
     },
     /// A command-line argument is invalid.

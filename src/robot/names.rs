@@ -6,7 +6,7 @@
 pub const MAX_LISTED: usize = 12;
 
 /// Most suggestions after "did you mean".
-const MAX_SUGGESTED: usize = 3;
+pub const MAX_SUGGESTED: usize = 3;
 
 /// The tail of an unknown-name message: "did you mean `b`? (it has 9 joints: a, b, c)", or
 /// without a near name only the list. `kind` is the plural noun ("joints", "links").
