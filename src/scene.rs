@@ -22,6 +22,8 @@ use crate::sim::settings::PhysicsSettings;
 use crate::sim::simulate::{SimConfig, Thresholds};
 use crate::sim::world::WorldSpec;
 
+pub mod extends;
+
 /// Outcome thresholds (SPEC §3): the physics module's [`Thresholds`].
 pub type OutcomeConfig = Thresholds;
 
@@ -73,7 +75,8 @@ pub struct LoadedScene {
     pub scene: Scene,
     /// The scene file.
     pub path: PathBuf,
-    /// The raw text of the file (recorded with runs for replay).
+    /// The text of the file, or with an `extends` chain the resolved scene as TOML text
+    /// ([`extends::resolve`]); recorded with runs for resume, replay and check.
     pub text: String,
     /// `--set` overrides applied, as given.
     pub overrides: Vec<String>,
@@ -130,12 +133,16 @@ impl LoadedScene {
     }
 
     /// The robot's URDF files (arm, and a separate gripper if any), resolved against the
-    /// scene file's folder.
+    /// scene file's folder; `package://` URIs are looked for in `robot.package_paths`, then
+    /// in `ROS_PACKAGE_PATH`'s folders.
     pub fn robot_files(&self) -> RobotFiles {
+        let mut package_paths = self.package_paths();
+        package_paths.extend(crate::robot::urdf::ros_package_path());
         RobotFiles {
             arm: self.urdf_path(),
             gripper: self.scene.gripper.urdf.as_ref().map(|g| self.dir().join(g)),
-            package_paths: self.package_paths(),
+            package_paths,
+            srdf: self.scene.robot.srdf.as_ref().map(|s| self.dir().join(s)),
         }
     }
 
@@ -155,7 +162,7 @@ impl LoadedScene {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
@@ -192,9 +199,13 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene> {
     load_str(path, &text, overrides)
 }
 
-/// Parses a scene from text (`path` is used for messages and relative URDF paths).
+/// Parses a scene from text (`path` is used for messages, relative URDF paths and the
+/// `extends` parent, which is read from disk).
 pub fn load_str(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedScene> {
-    let scene = parse_with_position(path, text)?;
+    let resolved = extends::resolve(path, text)?;
+    let positions = resolved.is_none();
+    let text = resolved.as_deref().unwrap_or(text);
+    let scene = parse_with_position(path, text, positions)?;
     let scene = if overrides.is_empty() {
         scene
     } else {
@@ -245,13 +256,15 @@ fn field_message(section: &str, message: &str) -> String {
         .unwrap_or_else(|| one_line(message))
 }
 
-fn parse_with_position(path: &Path, text: &str) -> Result<Scene> {
+/// The scene in `text`; errors name the field and, with `positions` (the text is the
+/// file's, not a resolved `extends` chain), the line and column.
+fn parse_with_position(path: &Path, text: &str, positions: bool) -> Result<Scene> {
     let de = toml::Deserializer::new(text);
     serde_path_to_error::deserialize::<_, Scene>(de).map_err(|e| {
         let field = e.path().to_string();
         let inner = e.into_inner();
         let mut msg = String::new();
-        if let Some(span) = inner.span() {
+        if let Some(span) = inner.span().filter(|_| positions) {
             let (l, c) = line_col(text, span.start);
             msg.push_str(&format!("line {l}, column {c}: "));
         }

@@ -171,6 +171,8 @@ fn a_pad_link_without_collision_geometry_is_an_error() {
 fn the_shared_folder_missing_is_a_clear_error() {
     let d = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(scene(UR)).unwrap();
+    // The scene extends default.toml, found beside it.
+    write(d.path(), "default.toml", &default_scene_text());
     let s = write(d.path(), "ur.toml", &text);
     let o = run_two_kinematic(&s, &d.path().join("out"), &[]);
     assert_bad_input(&o, &["ur5e.urdf", "shared/robots"]);
@@ -265,9 +267,8 @@ fn a_moved_base_moves_kinematics_and_physics_together() {
     let mut moved = s.scene.robot.clone();
     moved.base_xyz = [0.03, 0.0, 0.0];
     let at = |cfg| {
-        RobotModel::load(&s.robot_files(), cfg, &s.scene.gripper)
-            .unwrap()
-            .tcp_pose(&s.scene.robot.home)
+        let m = RobotModel::load(&s.robot_files(), cfg, &s.scene.gripper).unwrap();
+        m.tcp_pose(&m.home)
     };
     let shift = at(&moved).translation.vector - at(&s.scene.robot).translation.vector;
     assert!((shift - nalgebra::Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12);
