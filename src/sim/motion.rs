@@ -247,9 +247,10 @@ fn fill_gaps(out: Vec<Option<Vec<f64>>>) -> Vec<Vec<f64>> {
 /// and end against joint limits, from which the lift has no solution (5 of 1000 default
 /// trials parked at the grasp; joining the grasp solution in the last step instead swung the
 /// arm through the cylinder). Where the backward line does not solve all the way (7 of 300
-/// free-axis trials) the forward one is taken; where neither does (2 of those 7), the forward
-/// one with its gaps filled in joint space and its last waypoint the grasp solution, as the
-/// approach was before.
+/// free-axis trials) the forward one is taken; where neither does (4 of those 7), a
+/// joint-space minimum-jerk move between the two solutions (filling the forward line's gaps
+/// and joining the grasp solution at its end made the kinematic arm jump in the last step and
+/// throw the cylinder at 100 m/s).
 fn approach_waypoints(
     robot: &RobotModel,
     n: usize,
@@ -278,13 +279,18 @@ fn approach_waypoints(
             let end = forward.last().expect("a waypoint").clone();
             return Ok((forward, end));
         }
-        // Neither line solves all the way: from the pre-grasp solution along the line
-        // where it solves, in joint space where it does not, onto the grasp solution.
-        let joined = Line {
-            q_to: Some(&accepted.grasp.q),
-            ..forward
-        };
-        let joined = line_waypoints(robot, n, ik, joined, stop)?;
+        // Neither line solves all the way: a joint-space minimum-jerk move from the
+        // pre-grasp solution to the grasp solution (no straight TCP line, but no jump).
+        let (pre, grasp) = (&accepted.pre.q, &accepted.grasp.q);
+        let joined = (0..n)
+            .map(|i| {
+                let (s, _) = min_jerk(i as f64 / (n - 1).max(1) as f64);
+                pre.iter()
+                    .zip(grasp)
+                    .map(|(a, b)| a + s * (b - a))
+                    .collect()
+            })
+            .collect();
         return Ok((joined, accepted.grasp.q.clone()));
     }
     let mut approach = fill_gaps(back);
