@@ -83,7 +83,9 @@ impl Preview {
         for k in 0..trials {
             let d = ctx.run_detailed(k, None);
             for r in &d.sweep.log {
-                *out.rejections.entry((r.reason, r.culprit.into())).or_default() += 1;
+                *out.rejections
+                    .entry((r.reason, r.culprit.into()))
+                    .or_default() += 1;
             }
             let obs = Obstacles::new(&loaded.table, &d.cylinder);
             if let Some((Rejection::Cylinder, Culprit::Link(l))) =
@@ -132,8 +134,7 @@ impl Preview {
         s.push_str(&format!(
             "candidate rejections by reason and where ({total} in all):\n"
         ));
-        let mut sorted: Vec<(&(Rejection, Where), &u32)> =
-            self.rejections.iter().collect();
+        let mut sorted: Vec<(&(Rejection, Where), &u32)> = self.rejections.iter().collect();
         sorted.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
         let mut rows = vec![row(&["reason", "where", "candidates"])];
         rows.extend(sorted.iter().map(|((r, c), n)| {

@@ -11,3 +11,4 @@ pub mod srdf;
 pub mod tcp_check;
 pub mod urdf;
 pub mod urdf_values;
+pub mod width;

@@ -285,10 +285,12 @@ mod tests {
         use crate::grasp::acceptance::Rejection;
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
         let loaded = crate::scene::load(&path, &[]).unwrap();
-        let ctx =
-            crate::run::trial::TrialContext::new(&loaded, crate::run::record::Mode::Kinematic, 1)
-                .unwrap();
-        let robot = &ctx.robot;
+        let robot = &crate::robot::model::RobotModel::load(
+            &loaded.robot_files(),
+            &loaded.scene.robot,
+            &loaded.scene.gripper,
+        )
+        .unwrap();
         let link = |name: &str| robot.links.iter().position(|l| l.name == name).unwrap();
         let text = |reason, culprit| {
             candidate_text(

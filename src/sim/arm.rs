@@ -12,7 +12,7 @@ use crate::error::Result;
 use crate::robot::gripper::Mimic;
 use crate::robot::model::{urdf_pose, JointKind, RobotModel};
 use crate::robot::urdf::urdf_err;
-use crate::sim::grip::WidthSlope;
+use crate::robot::width::WidthSlope;
 
 /// Everything derived once from a [`RobotModel`]: the loaded Rapier robot (shapes shared),
 /// indices of the named joints and links, and motor efforts. Cloned into each trial world.

@@ -27,9 +27,17 @@ use rapier3d_urdf::{UrdfColliderHandle, UrdfLinkHandle, UrdfRobot, UrdfRobotHand
 
 use crate::robot::gripper::Mimic;
 use crate::sim::arm::PreparedArm;
-use crate::sim::controller::JointRef;
 use crate::sim::grip::JointDrive;
 use crate::sim::settings::{ArmMode, PhysicsSettings};
+
+/// Joint reference: positions and velocities.
+#[derive(Clone, Debug, Default)]
+pub struct JointRef {
+    /// Target joint positions (rad or m).
+    pub q: Vec<f64>,
+    /// Feed-forward joint velocities (rad/s or m/s).
+    pub qd: Vec<f64>,
+}
 
 /// The arm's joints in the multibody.
 pub struct ArmJoints {

@@ -4,9 +4,10 @@
 use rapier3d::prelude::PhysicsWorld;
 
 use crate::robot::gripper::Mimic;
-use crate::sim::articulation::{self, ArmHandles};
+use crate::sim::articulation::{self, ArmHandles, JointRef};
 use crate::sim::grip::{GripCommand, GripDrive};
-use crate::sim::motion::{min_jerk, MotionConfig, MotionPlan};
+use crate::sim::motion::{MotionConfig, MotionPlan};
+use crate::sim::path::min_jerk;
 
 /// The phases of one trial, in order.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -49,15 +50,6 @@ impl Phase {
             Phase::Robust => 2.0 * plan.robust.move_time * plan.robust.tugs.len() as f64,
         }
     }
-}
-
-/// Joint reference: positions and velocities.
-#[derive(Clone, Debug, Default)]
-pub struct JointRef {
-    /// Target joint positions (rad or m).
-    pub q: Vec<f64>,
-    /// Feed-forward joint velocities (rad/s or m/s).
-    pub qd: Vec<f64>,
 }
 
 /// Minimum-jerk joint-space move from `a` to `b` over `duration`, evaluated at `t`.

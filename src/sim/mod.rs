@@ -10,6 +10,7 @@ pub mod evidence;
 pub mod free_space;
 pub mod grip;
 pub mod motion;
+pub mod path;
 pub mod robust;
 pub mod settings;
 pub mod simulate;

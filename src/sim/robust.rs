@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::robot::ik::IkParams;
 use crate::robot::model::RobotModel;
-use crate::sim::motion::{solve_line, Line};
+use crate::sim::path::{solve_line, Line};
 use crate::stop::{Stop, Stopped};
 use crate::validate::{finite, positive};
 
@@ -128,7 +128,7 @@ pub struct Tugs {
 }
 
 /// The tugs of a trial lifted to `lifted_tcp` at `lifted_q` (`ik_params`: the scene's IK;
-/// the lines are solved to [`crate::sim::motion::path_ik`]'s tolerances first), acceleration by acceleration: each moves the TCP along
+/// the lines are solved to [`crate::sim::path::path_ik`]'s tolerances first), acceleration by acceleration: each moves the TCP along
 /// a straight line out by D and back, IK solved at every physics step (`dt`) of the
 /// minimum-jerk profile, warm-started along the path, so the TCP follows the line and its
 /// peak acceleration is the nominal one; the way back retraces it. A tug whose line does not
@@ -194,7 +194,7 @@ pub struct RobustResult {
 mod tests {
     use super::*;
 
-    /// s(τ) of the minimum-jerk profile (as `crate::sim::motion::min_jerk`).
+    /// s(τ) of the minimum-jerk profile (as `crate::sim::path::min_jerk`).
     fn s(t: f64) -> f64 {
         t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
     }
