@@ -172,7 +172,7 @@ pub struct PlanConfig<'a> {
     pub motion: &'a MotionConfig,
     /// The tugs after the hold (`[robustness]`).
     pub robustness: &'a RobustConfig,
-    /// The IK solver of the waypoints (`[ik]`; lines and tugs use [`path_ik`] of it).
+    /// The IK solver of the waypoints (`[ik]`; lines and tugs use [`crate::sim::path::path_ik`] of it).
     pub ik: &'a IkParams,
     /// The physics step (`physics.dt`): tugs have a waypoint per step, and lines too when
     /// `motion.line_waypoints` is 0.
