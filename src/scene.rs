@@ -390,8 +390,28 @@ fn coerce(existing: &toml::Value, new: toml::Value) -> std::result::Result<toml:
     }
 }
 
+/// The longest scene `name` (it is part of output folder names).
+pub const MAX_NAME_LEN: usize = 100;
+
+/// Checks that the scene's `name` is a plain file-name component — ASCII letters, digits,
+/// `.`, `_` and `-`, at most [`MAX_NAME_LEN`] characters, not `.` or `..` — since it names
+/// the default output folder (`results/<name>-…`, `results/sweep-<name>-…`): a `/`, a `..`
+/// or an absolute name would write elsewhere.
+fn check_name(name: &str) -> std::result::Result<(), String> {
+    let plain = name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "._-".contains(c));
+    if plain && !name.is_empty() && name.len() <= MAX_NAME_LEN && name != "." && name != ".." {
+        return Ok(());
+    }
+    Err(format!(
+        "name: must be a plain file-name part of 1..={MAX_NAME_LEN} ASCII letters, digits, `.`, `_` or `-` (not `.` or `..`): it names the output folder; got {name:?}"
+    ))
+}
+
 /// Checks the values that parse but cannot be right. Returns a message naming the field.
 pub fn validate(s: &Scene) -> std::result::Result<(), String> {
+    check_name(&s.name)?;
     let r = &s.robot;
     r.validate()?;
     let c = &s.cylinder;
