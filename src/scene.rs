@@ -313,12 +313,7 @@ fn set_path(root: &mut toml::Table, ov: &str) -> Result<()> {
             format!("`{ov}`: empty path component"),
         ));
     }
-    // Parse the value as a TOML value; a bare word that is not TOML becomes a string.
-    let mut parsed: Option<toml::Value> = format!("v = {raw}")
-        .parse::<toml::Table>()
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .or_else(|| Some(toml::Value::String(raw.trim().to_string())));
+    let mut parsed = Some(set_value(raw));
     let mut table = root;
     for (i, part) in parts.iter().enumerate() {
         let last = i + 1 == parts.len();
@@ -350,6 +345,49 @@ fn set_path(root: &mut toml::Table, ov: &str) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The value of a `--set` override's text: a TOML value; a bare word that is not TOML
+/// becomes a string.
+fn set_value(raw: &str) -> toml::Value {
+    format!("v = {raw}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.trim().to_string()))
+}
+
+/// The canonical text of a `--set` value (or a `--vary` value): the value as parsed, whole
+/// numbers as floats, so that `0.5`, `5e-1` and ` 0.50` give one text (`1` and `1.0` too,
+/// as a float field reads both).
+pub fn value_key(raw: &str) -> String {
+    fn norm(v: toml::Value) -> toml::Value {
+        use toml::Value as V;
+        match v {
+            V::Integer(i) => V::Float(i as f64),
+            V::Array(a) => V::Array(a.into_iter().map(norm).collect()),
+            V::Table(t) => V::Table(t.into_iter().map(|(k, v)| (k, norm(v))).collect()),
+            v => v,
+        }
+    }
+    norm(set_value(raw)).to_string()
+}
+
+/// The canonical form of a `--set section.field=value` override: the path without spaces,
+/// the value's [`value_key`] (an override without `=` stays as given).
+pub fn override_key(ov: &str) -> String {
+    match ov.split_once('=') {
+        Some((k, v)) => format!("{}={}", k.trim(), value_key(v)),
+        None => ov.to_string(),
+    }
+}
+
+/// Whether two lists of `--set` overrides mean the same ([`override_key`] of each, in order).
+pub fn same_overrides(a: &[String], b: &[String]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x == y || override_key(x) == override_key(y))
 }
 
 fn type_name(v: &toml::Value) -> &'static str {

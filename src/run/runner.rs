@@ -143,10 +143,11 @@ fn resume(
         .ok_or_else(|| HarnessError::NothingToResume {
             dir: folder.dir.clone(),
         })?;
-    if old != *settings {
+    let differences = old.differences(settings);
+    if !differences.is_empty() {
         return Err(HarnessError::ResumeDiffers {
             dir: folder.dir.clone(),
-            differences: old.differences(settings),
+            differences,
         });
     }
     let v = verify_rows(folder, settings.seed, range.clone())?;

@@ -88,8 +88,10 @@ impl RunSettings {
     /// listed (`"scene file a vs b"`) only when nothing else differs: a moved but unchanged
     /// scene file. The scene name is never listed (it comes from the scene text).
     ///
-    /// Equal settings give an empty list. This is the run-side comparison that `--resume`
-    /// reports; it compares texts whole, not scene fields one by one.
+    /// Settings of the same run give an empty list: the scene by its contents (and
+    /// canonical path, not its spelling), `--set` overrides as parsed
+    /// ([`crate::scene::same_overrides`]: `a.b = 0.5` is `a.b=0.5`). This is the run-side
+    /// comparison `--resume` makes; it compares texts whole, not scene fields one by one.
     pub fn differences(&self, new: &RunSettings) -> Vec<String> {
         let (a, b) = (self, new);
         let mut d = Vec::new();
@@ -108,7 +110,7 @@ impl RunSettings {
         if d.is_empty() && a.inputs != b.inputs {
             d.push(changed_inputs(&a.inputs, &b.inputs));
         }
-        if a.overrides != b.overrides {
+        if !crate::scene::same_overrides(&a.overrides, &b.overrides) {
             d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
         }
         if a.seed != b.seed {
@@ -123,10 +125,22 @@ impl RunSettings {
         if a.shard != b.shard {
             d.push("shard".into());
         }
-        if (a.scene_file != b.scene_file || a.scene_abs != b.scene_abs) && d.is_empty() {
+        if a.scene_path() != b.scene_path() && d.is_empty() {
             d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
         }
         d
+    }
+
+    /// The scene file's canonical path, however it was spelled (relative or absolute,
+    /// through `..` or a symlinked folder): `scene_abs`, or for an old `run.json` without
+    /// it, `scene_file` made canonical now.
+    fn scene_path(&self) -> std::path::PathBuf {
+        let p = if self.scene_abs.is_empty() {
+            &self.scene_file
+        } else {
+            &self.scene_abs
+        };
+        crate::run::inputs::absolute(std::path::Path::new(p))
     }
 }
 
