@@ -55,7 +55,7 @@ pub fn parse_vary(arg: &str) -> Result<Vary> {
         )));
     }
     if let Some(d) = first_duplicate(&values) {
-        return Err(bad(format!("value `{d}` is given twice")));
+        return Err(bad(format!("{d}; give each value once")));
     }
     Ok(Vary {
         field: field.to_string(),
@@ -97,16 +97,20 @@ fn linspace(spec: &str) -> std::result::Result<Vec<String>, String> {
         return Ok(vec![number_text(start)]);
     }
     let step = (stop - start) / (count - 1) as f64;
-    Ok((0..count)
-        .map(|i| {
-            let x = if i + 1 == count {
-                stop
-            } else {
-                start + step * i as f64
-            };
-            number_text(x)
-        })
-        .collect())
+    let at = |i: usize| {
+        if i + 1 == count {
+            stop
+        } else if step.is_finite() {
+            start + step * i as f64
+        } else {
+            // STOP - START overflows (e.g. -1e308:1e308): the same point as a weighted
+            // mean of the ends, which stays finite.
+            let t = i as f64 / (count - 1) as f64;
+            start * (1.0 - t) + stop * t
+        }
+    };
+    let values: Vec<String> = (0..count).map(|i| number_text(at(i))).collect();
+    Ok(values)
 }
 
 /// A number as a `--set` value: the shortest text that reads back as the same f64, with
@@ -114,6 +118,10 @@ fn linspace(spec: &str) -> std::result::Result<Vec<String>, String> {
 /// A value within 1e-12 (relative) of a rounder one is snapped to it, so `0:1:11` gives
 /// `0.3`, not `0.30000000000000004`.
 pub fn number_text(x: f64) -> String {
+    if x.abs() >= 1e15 {
+        // `1e308`, not 309 digits (which TOML cannot read as a number).
+        return format!("{x:?}");
+    }
     for digits in 0..=15 {
         let s = format!("{x:.digits$}");
         if let Ok(y) = s.parse::<f64>() {
@@ -169,12 +177,23 @@ fn list(spec: &str) -> std::result::Result<Vec<String>, String> {
     Ok(items)
 }
 
-fn first_duplicate(values: &[String]) -> Option<&str> {
-    let mut seen = std::collections::HashSet::new();
-    values
-        .iter()
-        .find(|v| !seen.insert(v.as_str()))
-        .map(String::as_str)
+/// The first value that repeats an earlier one as parsed (`0.01`, `1e-2` and `0.010`
+/// are one value; [`crate::scene::value_key`]), as the message `value `1e-2` is given
+/// twice (the same as `0.01`)`.
+pub fn first_duplicate(values: &[String]) -> Option<String> {
+    let mut seen: std::collections::HashMap<String, &str> = std::collections::HashMap::new();
+    for v in values {
+        match seen.insert(crate::scene::value_key(v), v) {
+            Some(first) if first == v => return Some(format!("value `{v}` is given twice")),
+            Some(first) => {
+                return Some(format!(
+                    "value `{v}` is given twice (the same as `{first}`)"
+                ))
+            }
+            None => {}
+        }
+    }
+    None
 }
 
 #[cfg(test)]
@@ -197,6 +216,9 @@ mod tests {
         assert_eq!(values("a.b=5:5:1"), ["5"]);
         assert_eq!(values("a.b=1:0:3"), ["1", "0.5", "0"]);
         assert_eq!(values("a.b=-1:1:3"), ["-1", "0", "1"]);
+        let wide = values("a.b=-1e308:1e308:3");
+        assert_eq!(wide[1], "0", "{wide:?}");
+        assert!(wide.iter().all(|v| v.parse::<f64>().unwrap().is_finite()));
     }
 
     #[test]
@@ -226,6 +248,10 @@ mod tests {
             ("a.b=q:2:3", "START `q`"),
             ("a.b=1,,2", "value 2 of the list is empty"),
             ("a.b=1,2,1", "value `1` is given twice"),
+            (
+                "a.b=0.01,1e-2,0.010",
+                "value `1e-2` is given twice (the same as `0.01`)",
+            ),
             ("a.b=0:1:10001", "at most 10000"),
         ] {
             let e = parse_vary(arg).expect_err(arg).to_string();
