@@ -145,10 +145,10 @@ pub struct CheckArgs {
     #[arg(long, conflicts_with = "run")]
     pub force: bool,
     /// Significance level of the one-sided test.
-    #[arg(long, default_value_t = DEFAULT_ALPHA, value_name = "A")]
+    #[arg(long, default_value_t = DEFAULT_ALPHA, value_name = "A", allow_hyphen_values = true)]
     pub alpha: f64,
     /// Also fail if the new success rate is below this (0..1).
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub min_rate: Option<f64>,
     /// Record the runs as baseline entries (without --scene/--mode: every entry of the file,
     /// re-run with its seed and trials); review the diff!
