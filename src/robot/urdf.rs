@@ -250,13 +250,25 @@ fn resolved(
 ) -> std::result::Result<String, String> {
     resolve_mesh_with(uri, dir, package_paths)
         .map(|p| p.to_string_lossy().into_owned())
-        .map_err(|tried| {
-            tried
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        })
+        .map_err(|tried| tried_list(&tried))
+}
+
+/// The most places a "mesh not found" message lists.
+const MAX_TRIED_LISTED: usize = 10;
+
+/// `a, b, c`: the places a mesh was looked for, at most [`MAX_TRIED_LISTED`] of them, then
+/// `… and N more` (20 000 package paths make one short line, not a 700 KB one).
+fn tried_list(tried: &[PathBuf]) -> String {
+    let mut s = tried
+        .iter()
+        .take(MAX_TRIED_LISTED)
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    if tried.len() > MAX_TRIED_LISTED {
+        s.push_str(&format!(" … and {} more", tried.len() - MAX_TRIED_LISTED));
+    }
+    s
 }
 
 /// The URDF's names and tree, checked once: every joint joins two distinct known links,
