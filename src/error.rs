@@ -267,6 +267,21 @@ pub enum FolderProblem {
         /// The shard, `I/N`.
         shard: String,
     },
+    /// A run was asked for in a folder holding a sweep (a folder is one kind).
+    #[error("holds a sweep (sweep.json); a run cannot share its folder: use another --out (a sweep's value runs are under its values/)")]
+    IsSweep,
+    /// `sweep --resume` in a folder holding a run, not a sweep.
+    #[error("holds a run (run.json), not a sweep; --resume continues only a sweep: use another --out, or --force to replace the run with the sweep")]
+    IsRun,
+    /// The folder holds both a run's files and a sweep's.
+    #[error("holds both a run (run.json or trials.csv) and a sweep (sweep.json); a folder is one kind: use `sweep --force` to replace both with a sweep, or another folder")]
+    Mixed,
+    /// A shard to merge is not finished (or not yet started).
+    #[error("is not a finished shard ({missing} missing); finish it (--resume) before merging")]
+    UnfinishedShard {
+        /// The file it lacks.
+        missing: String,
+    },
     /// `merge --out` names a folder holding a run or a sweep (without `--force`).
     #[error("already holds a {what}; use --force to overwrite")]
     MergeTarget {

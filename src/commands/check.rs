@@ -22,6 +22,7 @@ use crate::error::{HarnessError, Result};
 use crate::outcome::Outcome;
 use crate::run::files::{read_json, RunFolder};
 use crate::run::finished::finished_run;
+use crate::run::kind::check_output;
 use crate::run::lock::FolderLock;
 use crate::run::record::Mode;
 use crate::run::request::{RunOptions, RunRequest};
@@ -51,6 +52,7 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
     if let Some(r) = a.min_rate {
         check_min_rate(r).map_err(|m| HarnessError::arg("--min-rate", m))?;
     }
+    report_path_allowed(a, &[])?;
     if a.write {
         return write(a);
     }
@@ -88,10 +90,27 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
     if let (Some(file), [one]) = (&a.report, &judged[..]) {
         let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
         runs.push(one.folders[0].1.clone());
+        // Again now that the judged run exists: its folder's own files are refused too.
+        let judged_dirs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
+        report_path_allowed(a, &judged_dirs)?;
         write_report(&runs, file)?;
         say_line(&format!("report: {}", file.display()));
     }
     Ok(u8::from(judged.iter().any(|j| j.verdict.regression)))
+}
+
+/// Refuses a `--report` file that would replace the baseline, a run's or a sweep's own
+/// file, or an input of the runs read ([`check_output`]).
+fn report_path_allowed(a: &CheckArgs, judged: &[&Path]) -> Result<()> {
+    let Some(file) = &a.report else {
+        return Ok(());
+    };
+    let mut reads: Vec<&Path> = vec![a.baseline.as_path()];
+    reads.extend(judged);
+    reads.extend(a.run.as_deref());
+    reads.extend(a.baseline_run.as_deref());
+    reads.extend(a.out.as_deref());
+    check_output("--report", file, &reads)
 }
 
 /// One judged entry: its verdict, its report and the run folders of its trials.

@@ -14,6 +14,7 @@ use crate::analysis::report::page::{build_report, default_output, write_page};
 use crate::cli::{clips_count, parse_vec3, Cli, Command, PoseArgs, ReportArgs, RunArgs};
 use crate::console::{say, say_line, warn_line};
 use crate::error::{HarnessError, Result};
+use crate::run::kind::{check_output, one_kind};
 use crate::sweep::definition::holds_sweep;
 use crate::sweep::merge::merge_sweep;
 use crate::sweep::page::write_sweep_report;
@@ -119,11 +120,14 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
             "give one run or sweep folder, or two runs to compare",
         ));
     }
+    runs.iter().try_for_each(|d| one_kind(d))?;
     let out = a
         .out
         .clone()
         .or_else(|| default_output(&runs))
         .expect("at least one folder");
+    let reads: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
+    check_output("--out", &out, &reads)?;
     if let Some(d) = runs.iter().find(|d| holds_sweep(d)) {
         if runs.len() > 1 {
             return Err(HarnessError::arg(

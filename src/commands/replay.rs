@@ -6,12 +6,17 @@ use std::process::ExitCode;
 use crate::cli::ReplayArgs;
 use crate::console::{say, say_line};
 use crate::error::{HarnessError, Result};
+use crate::run::kind::{check_output, one_kind};
 use crate::view::clips::{check_clip_path, write_replayed};
 
 /// `replay` as a command: exit 0 when the replay reproduces the recorded row (the clip, if
 /// asked for, is written either way), else the error that says it differs.
 pub fn replay_command(r: &ReplayArgs) -> Result<ExitCode> {
-    // A clip path that may not be written is refused before the trial is replayed.
+    // An output that may not be written is refused before the trial is replayed.
+    one_kind(&r.run)?;
+    if let Some(path) = &r.trajectory {
+        check_output("--trajectory", path, &[&r.run])?;
+    }
     if let Some(path) = &r.view {
         check_clip_path(&r.run, path)?;
     }

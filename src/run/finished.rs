@@ -28,6 +28,7 @@ pub struct FinishedRun {
 /// Refuses a shard folder, a run whose recorded input files changed, and rows that do not
 /// verify as exactly the run's trials.
 pub fn finished_run(dir: &Path) -> Result<FinishedRun> {
+    crate::run::kind::one_kind(dir)?;
     let folder = RunFolder::new(dir);
     let settings: RunSettings = read_json(&folder.run_json)?;
     if let Some(s) = settings.shard {

@@ -22,6 +22,17 @@ impl FolderLock {
         Self::take_existing(dir)
     }
 
+    /// Takes the locks of the existing folders `dirs` ([`FolderLock::take_existing`]),
+    /// each folder once however often it is named (naming one twice is for the caller to
+    /// refuse, by its own message).
+    pub fn take_all(dirs: &[std::path::PathBuf]) -> Result<Vec<FolderLock>> {
+        let mut seen = std::collections::HashSet::new();
+        dirs.iter()
+            .filter(|d| seen.insert(std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())))
+            .map(|d| Self::take_existing(d))
+            .collect()
+    }
+
     /// Takes the lock of the existing folder `dir` without waiting; a missing folder, or one
     /// locked by another process, is an error naming it.
     pub fn take_existing(dir: &Path) -> Result<FolderLock> {

@@ -10,6 +10,7 @@ pub mod fault;
 pub mod files;
 pub mod finished;
 pub mod inputs;
+pub mod kind;
 pub mod lock;
 pub mod progress;
 pub mod record;

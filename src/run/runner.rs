@@ -59,6 +59,7 @@ pub fn run(req: &RunRequest) -> Result<Summary> {
 
 /// [`run`] in a folder whose lock the caller holds (`check` keeps it while it judges).
 pub fn run_locked(req: &RunRequest, _lock: &FolderLock) -> Result<Summary> {
+    crate::run::kind::not_a_sweep(&req.out)?;
     let settings = req.settings()?;
     let folder = RunFolder::new(&req.out);
     let range = req.range();

@@ -24,7 +24,8 @@ struct ShardDir {
     dir: PathBuf,
 }
 
-/// Merges the shard folders `dirs` into `out` (locked meanwhile). Returns the summary.
+/// Merges the shard folders `dirs` into `out` (it and the shards locked meanwhile: a shard
+/// a process still runs is refused by name). Returns the summary.
 ///
 /// Refuses shards of different runs, of different shard counts, given twice, missing, or
 /// whose rows do not verify as exactly their trials; an `out` that is one of the shard
@@ -47,6 +48,10 @@ pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {
             ),
         ));
     }
+    crate::run::kind::not_a_sweep(out)?;
+    dirs.iter()
+        .try_for_each(|d| crate::run::kind::one_kind(d))?;
+    let _shard_locks = FolderLock::take_all(dirs)?;
     let _lock = FolderLock::take(out)?;
     let shards = read_shards(dirs)?;
     let base = check_one_run(&shards)?;
@@ -125,8 +130,17 @@ fn write_temps(
 fn read_shards(dirs: &[PathBuf]) -> Result<Vec<ShardDir>> {
     dirs.iter()
         .map(|d| {
+            let settings = read_json(&d.join(RUN_JSON))?;
+            if !d.join(SUMMARY_JSON).exists() {
+                return Err(HarnessError::Folder {
+                    dir: d.clone(),
+                    problem: FolderProblem::UnfinishedShard {
+                        missing: SUMMARY_JSON.into(),
+                    },
+                });
+            }
             Ok(ShardDir {
-                settings: read_json(&d.join(RUN_JSON))?,
+                settings,
                 summary: read_json(&d.join(SUMMARY_JSON))?,
                 dir: d.clone(),
             })

@@ -10,16 +10,16 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HarnessError, Result};
+use crate::run::files::read_json;
+use crate::run::inputs::absolute;
 use crate::run::record::Mode;
 use crate::run::request::RunOptions;
 use crate::run::settings::Shard;
 use crate::run::summary::VERSION;
+use crate::scene::{same_overrides, value_key};
 use crate::sweep::values::{Vary, MAX_VALUES};
 
-/// The sweep's definition file in its folder.
-pub const SWEEP_JSON: &str = "sweep.json";
-/// The sweep's table, one row per value.
-pub const SWEEP_CSV: &str = "sweep.csv";
+pub use crate::run::kind::{holds_sweep, SWEEP_CSV, SWEEP_JSON};
 /// The folder under the sweep's folder holding one run folder per value.
 pub const VALUES_DIR: &str = "values";
 
@@ -104,6 +104,57 @@ impl SweepDef {
         })
     }
 
+    /// Checks what a definition read back must hold before it is used: at least one
+    /// varied field, each named once with 1..=[`MAX_VALUES`] distinct values, at most
+    /// [`MAX_VALUES`] points, a reference among them, at least one trial and a shard
+    /// `I/N` with `I < N <= trials`. Returns the message naming the field.
+    pub fn verify(&self) -> std::result::Result<(), String> {
+        if self.vary.is_empty() {
+            return Err("vary: no varied field".into());
+        }
+        for (i, v) in self.vary.iter().enumerate() {
+            if v.field.trim().is_empty() {
+                return Err(format!("vary[{i}].field: empty"));
+            }
+            if self.vary[..i].iter().any(|w| w.field == v.field) {
+                return Err(format!("vary[{i}].field: `{}` is varied twice", v.field));
+            }
+            if v.values.is_empty() || v.values.len() > MAX_VALUES {
+                return Err(format!(
+                    "vary[{i}].values: {} values of `{}`; expected 1..={MAX_VALUES}",
+                    v.values.len(),
+                    v.field
+                ));
+            }
+            if let Some(d) = crate::sweep::values::first_duplicate(&v.values) {
+                return Err(format!("vary[{i}].values: {d}"));
+            }
+        }
+        let points = self
+            .vary
+            .iter()
+            .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
+            .filter(|&n| n <= MAX_VALUES)
+            .ok_or_else(|| format!("vary: the grid has more than {MAX_VALUES} points"))?;
+        if self.reference >= points {
+            return Err(format!(
+                "reference: {} is past the last of the {points} points",
+                self.reference
+            ));
+        }
+        if self.trials == 0 {
+            return Err("trials: must be at least 1".into());
+        }
+        match self.shard {
+            Some(s) if s.count == 0 || s.index >= s.count || s.count > self.trials => Err(format!(
+                "shard: {} of a {}-trial sweep; expected I/N with I < N <= trials",
+                s.label(),
+                self.trials
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// The points of the grid (the Cartesian product, first field outermost).
     pub fn points(&self) -> Vec<Point> {
         let mut points = vec![Vec::<String>::new()];
@@ -184,34 +235,49 @@ impl SweepDef {
     pub fn differences(&self, new: &SweepDef) -> Vec<String> {
         let (a, b) = (self, new);
         let mut d = Vec::new();
-        let mut diff = |what: &str, x: String, y: String| {
+        fn diff(d: &mut Vec<String>, what: &str, x: String, y: String) {
             if x != y {
                 d.push(format!("{what} {x} vs {y}"));
             }
-        };
+        }
         diff(
+            &mut d,
             "harness version",
             a.harness_version.clone(),
             b.harness_version.clone(),
         );
-        diff("scene file", a.scene_file.clone(), b.scene_file.clone());
-        diff(
-            "overrides",
-            format!("{:?}", a.overrides),
-            format!("{:?}", b.overrides),
-        );
-        let vary = |s: &SweepDef| -> Vec<String> {
+        // The same scene file however it is spelled (relative, absolute, `..`, a
+        // symlinked folder); its contents are compared by every value's run.
+        let file = |s: &SweepDef| absolute(Path::new(&s.scene_file));
+        if file(a) != file(b) {
+            d.push(format!("scene file {} vs {}", a.scene_file, b.scene_file));
+        }
+        if !same_overrides(&a.overrides, &b.overrides) {
+            d.push(format!("overrides {:?} vs {:?}", a.overrides, b.overrides));
+        }
+        let vary = |s: &SweepDef, key: fn(&str) -> String| -> Vec<String> {
             s.vary
                 .iter()
-                .map(|v| format!("{}={}", v.field, v.values.join(",")))
+                .map(|v| {
+                    let values: Vec<String> = v.values.iter().map(|x| key(x)).collect();
+                    format!("{}={}", v.field.trim(), values.join(","))
+                })
                 .collect()
         };
-        diff("--vary", format!("{:?}", vary(a)), format!("{:?}", vary(b)));
-        diff("seed", a.seed.to_string(), b.seed.to_string());
-        diff("trials", a.trials.to_string(), b.trials.to_string());
-        diff("mode", a.mode.as_str().into(), b.mode.as_str().into());
+        if vary(a, value_key) != vary(b, value_key) {
+            let text = |x: &str| x.to_string();
+            d.push(format!("--vary {:?} vs {:?}", vary(a, text), vary(b, text)));
+        }
+        diff(&mut d, "seed", a.seed.to_string(), b.seed.to_string());
+        diff(&mut d, "trials", a.trials.to_string(), b.trials.to_string());
+        diff(
+            &mut d,
+            "mode",
+            a.mode.as_str().into(),
+            b.mode.as_str().into(),
+        );
         let shard = |s: &SweepDef| s.shard.map_or("none".into(), |x| x.label());
-        diff("shard", shard(a), shard(b));
+        diff(&mut d, "shard", shard(a), shard(b));
         d
     }
 
@@ -241,9 +307,19 @@ fn safe_name(s: &str) -> String {
         .collect()
 }
 
-/// Whether `dir` holds a sweep (a `sweep.json`).
-pub fn holds_sweep(dir: &Path) -> bool {
-    dir.join(SWEEP_JSON).is_file()
+/// Reads the `sweep.json` of the sweep folder `dir` and verifies it before anything is
+/// indexed by it ([`SweepDef::verify`]); an error names the file and the field.
+pub fn read_def(dir: &Path) -> Result<SweepDef> {
+    crate::run::kind::one_kind(dir)?;
+    let path = dir.join(SWEEP_JSON);
+    let def: SweepDef = read_json(&path)?;
+    def.verify().map_err(|m| {
+        HarnessError::corrupt(
+            &path,
+            format!("{m} (edited or not a sweep of this harness)"),
+        )
+    })?;
+    Ok(def)
 }
 
 #[cfg(test)]

@@ -16,8 +16,7 @@ use crate::analysis::report::plots::{
 };
 use crate::error::{HarnessError, Result, SweepProblem};
 use crate::outcome::Outcome;
-use crate::run::files::read_json;
-use crate::sweep::definition::{SweepDef, SWEEP_JSON};
+use crate::sweep::definition::{read_def, SweepDef};
 use crate::sweep::table::{build_table, changed_trials, ChangedTrial, SweepRow};
 use crate::view::clips::write_trial_clip;
 
@@ -25,7 +24,7 @@ use crate::view::clips::write_trial_clip;
 /// with `clips` > 0, first the 3-D clips of the first `clips` trials of every value whose
 /// outcome differs from the reference value's, at both values, into `clips/` beside it.
 pub fn write_sweep_report(dir: &Path, out: &Path, clips: usize) -> Result<()> {
-    let def: SweepDef = read_json(&dir.join(SWEEP_JSON))?;
+    let def: SweepDef = read_def(dir)?;
     let unfinished = |e: HarnessError| HarnessError::Sweep {
         dir: dir.to_path_buf(),
         problem: SweepProblem::Unfinished {

@@ -11,15 +11,18 @@
 use std::path::{Path, PathBuf};
 
 use crate::console::warn_line;
-use crate::error::{HarnessError, Result, SweepProblem};
+use crate::error::{FolderProblem, HarnessError, Result, SweepProblem};
 use crate::run::files::{read_json, write_json_atomic, RunFolder};
+use crate::run::kind::remove_run_files;
 use crate::run::lock::FolderLock;
 use crate::run::request::{RunOptions, RunRequest};
 use crate::run::runner::run;
 use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
 use crate::scene;
-use crate::sweep::definition::{holds_sweep, Point, SweepDef, SWEEP_CSV, SWEEP_JSON, VALUES_DIR};
+use crate::sweep::definition::{
+    holds_sweep, read_def, Point, SweepDef, SWEEP_CSV, SWEEP_JSON, VALUES_DIR,
+};
 use crate::sweep::table::{build_table, write_csv, SweepRow};
 
 /// A sweep to run: its definition, the scene file every point loads, its folder and the
@@ -57,9 +60,13 @@ impl SweepRun {
 ///
 /// An interrupt is [`HarnessError::Interrupted`] with the trials written over all values.
 pub fn run_sweep(sweep: &SweepRun) -> Result<Vec<SweepRow>> {
-    let (def, opts) = (&sweep.def, &sweep.run);
     let _lock = FolderLock::take(&sweep.dir)?;
-    open_sweep(def, &sweep.dir, opts)?;
+    let opened = SweepRun {
+        def: open_sweep(&sweep.def, &sweep.dir, &sweep.run)?,
+        ..sweep.clone()
+    };
+    let sweep = &opened;
+    let (def, opts) = (&sweep.def, &sweep.run);
     let points = def.points();
     let per_value = def.range().end - def.range().start;
     let total = per_value * points.len() as u64;
@@ -85,20 +92,33 @@ pub fn run_sweep(sweep: &SweepRun) -> Result<Vec<SweepRow>> {
     Ok(rows)
 }
 
-/// Checks the sweep folder against `def` and records `def`: a resume needs the same
-/// definition; a fresh start refuses a folder holding a sweep or a run unless `force`
-/// (then the old `values/` is removed). Removes an old `sweep.csv` either way.
-fn open_sweep(def: &SweepDef, dir: &Path, opts: &RunOptions) -> Result<()> {
+/// Checks the sweep folder against `def` and records the definition the sweep runs: a
+/// resume needs the same definition (as parsed: the recorded one is kept, with the new
+/// reference) in a folder holding only a sweep; a fresh start refuses a folder holding a
+/// sweep or a run unless `force` (then the old `values/` and any run's files are
+/// removed: a folder is one kind). Removes an old `sweep.csv` either way.
+fn open_sweep(def: &SweepDef, dir: &Path, opts: &RunOptions) -> Result<SweepDef> {
     let json = dir.join(SWEEP_JSON);
+    let mut def = def.clone();
+    if opts.resume && !holds_sweep(dir) && RunFolder::new(dir).holds_run() {
+        return Err(HarnessError::Folder {
+            dir: dir.to_path_buf(),
+            problem: FolderProblem::IsRun,
+        });
+    }
     if holds_sweep(dir) && opts.resume {
-        let old: SweepDef = read_json(&json)?;
-        let d = old.differences(def);
+        let old = read_def(dir)?;
+        let d = old.differences(&def);
         if !d.is_empty() {
             return Err(HarnessError::Sweep {
                 dir: dir.to_path_buf(),
                 problem: SweepProblem::Differs { differences: d },
             });
         }
+        def = SweepDef {
+            reference: def.reference,
+            ..old
+        };
     } else if holds_sweep(dir) || RunFolder::new(dir).holds_run() {
         if !opts.force {
             let what = if holds_sweep(dir) { "sweep" } else { "run" };
@@ -108,12 +128,14 @@ fn open_sweep(def: &SweepDef, dir: &Path, opts: &RunOptions) -> Result<()> {
             });
         }
         remove_old(dir)?;
+        remove_run_files(dir)?;
     }
     let csv = dir.join(SWEEP_CSV);
     if csv.exists() {
         std::fs::remove_file(&csv).map_err(|e| HarnessError::io(&csv, "removing old file", e))?;
     }
-    write_json_atomic(&json, def)
+    write_json_atomic(&json, &def)?;
+    Ok(def)
 }
 
 /// `--force`: removes the old sweep's `values/` folder (the value runs of the old grid).
@@ -162,7 +184,8 @@ fn finished_same(req: &RunRequest) -> Result<Option<Summary>> {
         Ok(s) => s,
         Err(_) => return Ok(None),
     };
-    Ok((summary.complete && old == req.settings()?).then_some(summary))
+    let same = old.differences(&req.settings()?).is_empty();
+    Ok((summary.complete && same).then_some(summary))
 }
 
 /// The stderr line of a finished value.

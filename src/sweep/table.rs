@@ -55,7 +55,7 @@ pub struct SweepRow {
 /// trials, mode, shard) or whose rows do not verify as exactly its trials.
 pub fn build_table(def: &SweepDef, dir: &Path) -> Result<Vec<SweepRow>> {
     let points = def.points();
-    let reference = successes_of(def, dir, &points[def.reference])?.0;
+    let reference = successes_of(def, dir, reference_point(def, &points)?)?.0;
     points
         .iter()
         .map(|p| {
@@ -63,6 +63,21 @@ pub fn build_table(def: &SweepDef, dir: &Path) -> Result<Vec<SweepRow>> {
             Ok(row(def, dir, p, &reference, &success, outcomes))
         })
         .collect()
+}
+
+/// The reference point of `def` among `points` (an error, not a panic, when a definition
+/// read back names one past the last: [`SweepDef::verify`] refuses it first).
+fn reference_point<'a>(def: &SweepDef, points: &'a [Point]) -> Result<&'a Point> {
+    points.get(def.reference).ok_or_else(|| {
+        HarnessError::corrupt(
+            crate::sweep::definition::SWEEP_JSON,
+            format!(
+                "reference: {} is past the last of the {} points",
+                def.reference,
+                points.len()
+            ),
+        )
+    })
 }
 
 /// The row of point `p` from its per-trial successes and outcome counts.
@@ -150,7 +165,7 @@ pub struct ChangedTrial {
 /// the reference value's, in value then trial order.
 pub fn changed_trials(def: &SweepDef, dir: &Path, limit: usize) -> Result<Vec<ChangedTrial>> {
     let points = def.points();
-    let reference = records_of(def, dir, &points[def.reference])?;
+    let reference = records_of(def, dir, reference_point(def, &points)?)?;
     let mut out = Vec::new();
     for p in points.iter().filter(|p| p.index != def.reference) {
         let rows = records_of(def, dir, p)?;

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::analysis::report::data::ReportInfo;
 use crate::error::{HarnessError, Result};
-use crate::run::files::{LOCK_FILE, PROGRESS_JSON, RUN_JSON, SUMMARY_JSON, TRIALS_CSV};
+use crate::run::kind::check_output;
 use crate::run::replay::{context_of, recompute, recorded_trial, Replay};
 use crate::view::data::clip_data;
 use crate::view::page::{may_write, write_clip};
@@ -34,35 +34,10 @@ pub fn check_clip_path(dir: &Path, path: &Path) -> Result<()> {
     may_write(path)
 }
 
-/// Refuses a clip path that names one of the run's own files (whatever they hold now).
+/// Refuses a clip path that would replace a run's or a sweep's own file, or an input of
+/// the run in `dir` ([`check_output`], whatever the files hold now).
 fn not_a_run_file(dir: &Path, path: &Path) -> Result<()> {
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or_default();
-    let same_dir = path
-        .parent()
-        .map(|p| {
-            if p.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                p
-            }
-        })
-        .and_then(|p| p.canonicalize().ok())
-        .zip(dir.canonicalize().ok())
-        .is_some_and(|(a, b)| a == b);
-    let own = [RUN_JSON, TRIALS_CSV, SUMMARY_JSON, PROGRESS_JSON, LOCK_FILE];
-    if same_dir && own.contains(&name) {
-        return Err(HarnessError::arg(
-            "--view",
-            format!(
-                "{}: is the run's own {name}; refusing to overwrite it (choose another file)",
-                path.display()
-            ),
-        ));
-    }
-    Ok(())
+    check_output("--view", path, &[dir])
 }
 
 /// Writes the clip of a replayed trial `k` of the run in `dir` to `path` (the replay must
