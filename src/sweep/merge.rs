@@ -32,6 +32,8 @@ pub fn merge_sweep(out: &Path, dirs: &[PathBuf], force: bool) -> Result<(SweepDe
             ),
         ));
     }
+    dirs.iter()
+        .try_for_each(|d| crate::run::kind::one_kind(d))?;
     let _shard_locks = finished_shards(dirs)?;
     let defs = dirs
         .iter()
