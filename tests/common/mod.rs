@@ -153,3 +153,29 @@ pub fn run_two_kinematic(scene: &Path, out: &Path, extra: &[&str]) -> Output {
 }
 
 pub mod browser;
+
+/// Runs the real `grasp-harness` binary with `dir` as the working directory.
+pub fn harness_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grasp-harness"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run grasp-harness")
+}
+
+/// A temporary folder holding a copy of the repository's `scenes/` (scene files and the
+/// URDF they name, relative paths kept).
+pub fn scenes_copy() -> tempfile::TempDir {
+    let t = tempfile::tempdir().expect("temp dir");
+    std::fs::create_dir(t.path().join("scenes")).unwrap();
+    for e in std::fs::read_dir(repo().join("scenes")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), t.path().join("scenes").join(e.file_name())).unwrap();
+    }
+    t
+}
+
+/// Asserts exit code 0.
+pub fn assert_ok(o: &Output) {
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
+}
