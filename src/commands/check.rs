@@ -265,6 +265,9 @@ fn remove_later_looks(out: &Path, from: u64, count: u64) -> Result<()> {
 /// seed, trials and overrides (`--seed` and `--trials` replace them): the one command that
 /// regenerates a baseline.
 fn write(a: &CheckArgs) -> Result<u8> {
+    // The baseline file is an output here: never a run's or a sweep's own file.
+    let reads: Vec<&Path> = a.run.iter().map(PathBuf::as_path).collect();
+    check_output("--baseline", &a.baseline, &reads)?;
     let all = a.run.is_none() && a.scene.is_none() && a.mode.is_none() && a.baseline.exists();
     let mut b = if a.baseline.exists() && !all {
         Baseline::read(&a.baseline)?
