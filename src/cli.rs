@@ -10,6 +10,7 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::analysis::gate::verdict::DEFAULT_ALPHA;
 use crate::error::{HarnessError, Result};
+use crate::run::control::RunControl;
 use crate::run::record::Mode;
 use crate::run::request::{RunOptions, RunRequest};
 use crate::run::settings::Shard;
@@ -170,6 +171,10 @@ pub struct CheckArgs {
     /// The baseline's run folder, for the side-by-side report.
     #[arg(long, value_name = "DIR", requires = "report")]
     pub baseline_run: Option<PathBuf>,
+    /// Not an argument: a library caller's control of the runs made now
+    /// ([`RunOptions::control`]).
+    #[arg(skip)]
+    pub control: Option<RunControl>,
 }
 
 /// Options of `report`.
@@ -305,6 +310,9 @@ pub struct RunArgs {
     /// With --report: also write 3-D clips of the N worst trials into clips/ (N <= 20).
     #[arg(long, value_name = "N", requires = "report")]
     pub clips: Option<usize>,
+    /// Not an argument: a library caller's control of the run ([`RunOptions::control`]).
+    #[arg(skip)]
+    pub control: Option<RunControl>,
 }
 
 /// Options of `pose`.
@@ -372,6 +380,7 @@ pub fn run_options(a: &RunArgs) -> Result<RunOptions> {
         progress: !a.quiet,
         by_check: false,
         progress_label: None,
+        control: a.control.clone(),
     };
     // Checked once before --shard is parsed and once after: a bad --trials or --threads is
     // named before a bad --shard, as they are listed.

@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 use crate::error::{HarnessError, Result};
+use crate::run::control::RunControl;
 use crate::run::inputs::{absolute, input_files};
 use crate::run::record::Mode;
 use crate::run::settings::{RunSettings, Shard};
@@ -55,6 +56,9 @@ pub struct RunOptions {
     /// Shown before the progress bar and in progress lines (a sweep's `value 3/15`).
     /// Default `None`.
     pub progress_label: Option<String>,
+    /// The caller's stop flag and progress count ([`RunControl`]); `None` (the default):
+    /// the run installs the SIGINT/SIGTERM handler and stops on a signal.
+    pub control: Option<RunControl>,
 }
 
 impl Default for RunOptions {
@@ -71,6 +75,7 @@ impl Default for RunOptions {
             progress: false,
             by_check: false,
             progress_label: None,
+            control: None,
         }
     }
 }
@@ -164,6 +169,8 @@ pub struct RunRequest {
     pub by_check: bool,
     /// Shown with the progress ([`RunOptions::progress_label`]).
     pub progress_label: Option<String>,
+    /// The caller's control of the run ([`RunOptions::control`]).
+    pub control: Option<RunControl>,
 }
 
 impl RunRequest {
@@ -189,6 +196,7 @@ impl RunRequest {
             progress: opts.progress,
             by_check: opts.by_check,
             progress_label: opts.progress_label,
+            control: opts.control,
         })
     }
 

@@ -18,6 +18,7 @@ use std::time::{Duration, Instant};
 
 use crate::error::{HarnessError, HeldRun, Result};
 use crate::panics::{panic_message, with_quiet_panics};
+use crate::run::control::RunControl;
 use crate::run::csv::{csv_header, csv_rows};
 use crate::run::files::{write_json_atomic, RunFolder};
 use crate::run::lock::FolderLock;
@@ -71,10 +72,14 @@ pub fn run_locked(req: &RunRequest, _lock: &FolderLock) -> Result<Summary> {
         .num_threads(req.threads)
         .build()
         .map_err(|e| HarnessError::internal(format!("cannot start {} threads", req.threads), e))?;
-    let stop = interrupt_flag();
+    let stop = req
+        .control
+        .as_ref()
+        .map_or_else(interrupt_flag, RunControl::stop_flag);
     let total = range.end - range.start;
     let progress = Progress::new(req.progress, total, start - range.start)
-        .labelled(req.progress_label.as_deref());
+        .labelled(req.progress_label.as_deref())
+        .controlled(req.control.clone());
     let started = Instant::now();
     let chunks = Chunks {
         ctx,
@@ -395,6 +400,8 @@ struct Progress {
     counted: AtomicU64,
     /// `"value 3/15: "` or empty.
     label: String,
+    /// The caller's control, whose progress count follows `done`.
+    control: Option<RunControl>,
 }
 
 impl Progress {
@@ -421,7 +428,17 @@ impl Progress {
             success: AtomicU64::new(0),
             counted: AtomicU64::new(0),
             label: String::new(),
+            control: None,
         }
+    }
+
+    /// Keeps `control`'s progress count (the caller's display) with this one.
+    fn controlled(mut self, control: Option<RunControl>) -> Self {
+        if let Some(c) = &control {
+            c.start(self.total, self.done.load(Ordering::Relaxed));
+        }
+        self.control = control;
+        self
     }
 
     /// Shows `label` before the bar and in the lines.
@@ -437,6 +454,9 @@ impl Progress {
 
     fn inc(&self) {
         let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(c) = &self.control {
+            c.finished_one();
+        }
         if let Some(b) = &self.bar {
             b.inc(1);
         } else if self.lines {
