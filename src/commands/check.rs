@@ -47,13 +47,46 @@ pub fn check_command(a: &CheckArgs) -> Result<ExitCode> {
 ///
 /// `--alpha` and `--min-rate` are validated before anything is read or run.
 pub fn check(a: &CheckArgs) -> Result<u8> {
+    check_levels(a)?;
+    if a.write {
+        return write(a);
+    }
+    let judged = judge_all(a)?;
+    let texts: Vec<(Verdict, String)> = judged
+        .iter()
+        .map(|j| (j.verdict.clone(), j.text.clone()))
+        .collect();
+    say(&reports(&texts));
+    if let (Some(file), [one]) = (&a.report, &judged[..]) {
+        let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
+        runs.push(one.folders[0].1.clone());
+        write_report(&runs, file)?;
+        say_line(&format!("report: {}", file.display()));
+    }
+    Ok(u8::from(judged.iter().any(|j| j.verdict.regression)))
+}
+
+/// `check` as data (without `--write` and `--report`, which are ignored): each judged
+/// entry's verdict and the text `check` prints for it, in the order `check` prints them.
+pub fn verdicts(a: &CheckArgs) -> Result<Vec<(Verdict, String)>> {
+    check_levels(a)?;
+    Ok(judge_all(a)?
+        .into_iter()
+        .map(|j| (j.verdict, j.text))
+        .collect())
+}
+
+/// `--alpha` and `--min-rate`, validated before anything is read or run.
+fn check_levels(a: &CheckArgs) -> Result<()> {
     check_alpha(a.alpha).map_err(|m| HarnessError::arg("--alpha", m))?;
     if let Some(r) = a.min_rate {
         check_min_rate(r).map_err(|m| HarnessError::arg("--min-rate", m))?;
     }
-    if a.write {
-        return write(a);
-    }
+    Ok(())
+}
+
+/// Judges the `--run` folder, or runs and judges the entries the arguments select.
+fn judge_all(a: &CheckArgs) -> Result<Vec<Judged>> {
     let b = Baseline::read(&a.baseline)?;
     let judged = match &a.run {
         Some(dir) => vec![judge_folder(a, &b, dir)?],
@@ -80,18 +113,7 @@ pub fn check(a: &CheckArgs) -> Result<u8> {
                 .collect::<Result<Vec<_>>>()?
         }
     };
-    let texts: Vec<(Verdict, String)> = judged
-        .iter()
-        .map(|j| (j.verdict.clone(), j.text.clone()))
-        .collect();
-    say(&reports(&texts));
-    if let (Some(file), [one]) = (&a.report, &judged[..]) {
-        let mut runs: Vec<PathBuf> = a.baseline_run.iter().cloned().collect();
-        runs.push(one.folders[0].1.clone());
-        write_report(&runs, file)?;
-        say_line(&format!("report: {}", file.display()));
-    }
-    Ok(u8::from(judged.iter().any(|j| j.verdict.regression)))
+    Ok(judged)
 }
 
 /// One judged entry: its verdict, its report and the run folders of its trials.
@@ -359,6 +381,7 @@ fn launch(a: &CheckArgs, r: &Recipe, out: &Path, shard: Option<Shard>) -> Result
         force: true,
         progress: !a.quiet,
         by_check: true,
+        control: a.control.clone(),
         ..RunOptions::default()
     };
     // The options first, as `run` checks them: a bad --threads is named before the scene.
