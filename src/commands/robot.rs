@@ -6,6 +6,7 @@ use crate::cli::{default_scene, RobotArgs};
 use crate::console::{say, warn_line};
 use crate::error::{HarnessError, Result};
 use crate::grasp::preview::Preview;
+use crate::robot::facts::RobotFacts;
 use crate::robot::grasp_frame::TcpNeeds;
 use crate::robot::inspect::{inspect, RobotReport};
 use crate::robot::model::RobotModel;
@@ -18,13 +19,13 @@ use crate::sim::arm::PreparedArm;
 pub fn robot_command(a: &RobotArgs) -> Result<ExitCode> {
     let rep = robot(a)?;
     say(&rep.text);
-    for w in &rep.warnings {
+    for w in &rep.facts.warnings {
         warn_line(&format!("warning: {w}"));
     }
-    for p in &rep.problems {
+    for p in &rep.facts.problems {
         warn_line(&format!("problem: {p}"));
     }
-    Ok(match rep.problems.len() {
+    Ok(match rep.facts.problems.len() {
         0 => ExitCode::SUCCESS,
         _ => ExitCode::from(2),
     })
@@ -42,8 +43,10 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
         Err(e @ HarnessError::HomeOutsideLimits { .. }) => {
             return Ok(RobotReport {
                 text: String::new(),
-                problems: vec![e.to_string()],
-                warnings: Vec::new(),
+                facts: RobotFacts {
+                    problems: vec![e.to_string()],
+                    ..RobotFacts::default()
+                },
             })
         }
         Err(e) => return Err(e),
@@ -60,9 +63,9 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
     let (text, problems) = tcp_report(&model, needs);
     report.text.push('\n');
     report.text.push_str(&text);
-    report.problems.extend(problems);
+    report.facts.problems.extend(problems);
     if let Err(m) = scene::check_opening(s, model.gripper.opening) {
-        report.problems.push(m);
+        report.facts.problems.push(m);
     }
     if let Some(n) = a.preview {
         // The trials need the robot a run loads: with problems a preview may not load.
@@ -70,7 +73,7 @@ pub fn robot(a: &RobotArgs) -> Result<RobotReport> {
             Ok(p) => {
                 report.text.push('\n');
                 report.text.push_str(&p.text(&model));
-                report.warnings.extend(p.warnings(
+                report.facts.warnings.extend(p.warnings(
                     &model,
                     s.acceptance.margin,
                     s.cylinder.height.max,

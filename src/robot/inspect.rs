@@ -11,19 +11,20 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::shape::ShapeType;
 
+use crate::robot::facts::{ChainLink, Follower, GripperFacts, LinkColliders, Pose, RobotFacts};
 use crate::robot::grasp_frame::pad_centre;
 use crate::robot::model::{shapes_closer, Drive, JointKind, JointLimits, LinkModel, RobotModel};
 
-/// The report of `grasp-harness robot`: readable text and the problems found.
+/// The report of `grasp-harness robot`: readable text and the same as data, with the
+/// problems found.
 #[derive(Debug, Clone, Default)]
 pub struct RobotReport {
     /// Aligned text for stdout (sections: chain, home, gripper, colliders, self-collision).
     pub text: String,
-    /// Every problem found, one line each, without the `problem: ` prefix.
-    pub problems: Vec<String>,
-    /// Warnings (of `--preview`), one line each, without the `warning: ` prefix: they do
-    /// not change the exit code.
-    pub warnings: Vec<String>,
+    /// What the text states, as data; its `problems` (one line each, without the
+    /// `problem: ` prefix) and `warnings` (of `--preview`, without the `warning: ` prefix;
+    /// they do not change the exit code) are the command's stderr lines.
+    pub facts: RobotFacts,
 }
 
 /// Where the TCP lies relative to the pads with the gripper at `gripper.open` (arm at home).
@@ -92,8 +93,106 @@ pub fn inspect(model: &RobotModel, margin: f64) -> RobotReport {
     .join("\n");
     RobotReport {
         text,
-        problems: problems(model, &contacts, &between, margin),
+        facts: RobotFacts {
+            problems: problems(model, &contacts, &between, margin),
+            ..facts(model, &contacts, &between)
+        },
+    }
+}
+
+/// The report's facts (problems and warnings left empty).
+fn facts(model: &RobotModel, contacts: &[(usize, usize)], between: &TcpBetweenPads) -> RobotFacts {
+    let names = |pairs: &[(usize, usize)]| -> Vec<[String; 2]> {
+        pairs
+            .iter()
+            .map(|&(a, b)| [model.links[a].name.clone(), model.links[b].name.clone()])
+            .collect()
+    };
+    let home_tcp = model.tcp_pose(&model.home);
+    RobotFacts {
+        dof: model.dof(),
+        chain: model
+            .chain
+            .iter()
+            .map(|&l| chain_link(model, &model.links[l]))
+            .collect(),
+        tcp_link: model.links[model.tcp_link].name.clone(),
+        tcp_offset: model.tcp_offset.translation.vector.into(),
+        home_tcp: pose_facts(&home_tcp),
+        gripper: gripper_facts(model, between),
+        colliders: model
+            .links
+            .iter()
+            .filter(|l| !l.shapes.is_empty())
+            .map(|l| {
+                let kinds: Vec<ShapeType> = l.shapes.iter().map(|(_, s)| s.shape_type()).collect();
+                LinkColliders {
+                    link: l.name.clone(),
+                    shapes: kinds.len(),
+                    kinds: kind_counts(&kinds),
+                }
+            })
+            .collect(),
+        self_pairs_checked: model.self_pairs.len(),
+        skipped_pairs: names(&model.gripper.skipped_pairs),
+        srdf_pairs: names(&model.srdf_pairs),
+        home_contacts: names(contacts),
+        problems: Vec::new(),
         warnings: Vec::new(),
+    }
+}
+
+/// One chain link as data (the row [`chain_row`] prints).
+fn chain_link(model: &RobotModel, link: &LinkModel) -> ChainLink {
+    let arm = match link.drive {
+        Drive::Arm(i) => Some(i),
+        _ => None,
+    };
+    ChainLink {
+        link: link.name.clone(),
+        joint: link.joint_name.clone(),
+        kind: kind_name(link.kind).into(),
+        arm_joint: arm,
+        axis: (link.kind != JointKind::Fixed).then(|| link.axis.into_inner().into()),
+        limits: arm.map(|i| [model.arm_limits[i].lower, model.arm_limits[i].upper]),
+        home: arm.map(|i| model.home[i]),
+    }
+}
+
+/// The gripper section as data.
+fn gripper_facts(model: &RobotModel, between: &TcpBetweenPads) -> GripperFacts {
+    let g = &model.gripper;
+    let d = g.drive();
+    GripperFacts {
+        drive: d.name.clone(),
+        kind: kind_name(d.kind).into(),
+        open: g.open,
+        closed: g.closed,
+        limits: [d.limits.lower, d.limits.upper],
+        followers: g.joints[1..]
+            .iter()
+            .map(|j| Follower {
+                name: j.name.clone(),
+                kind: kind_name(j.kind).into(),
+                multiplier: j.mimic.multiplier,
+                offset: j.mimic.offset,
+            })
+            .collect(),
+        pads: g.pads.map(|l| model.links[l].name.clone()),
+        open_width: g.opening,
+        closed_width: g.closed_width,
+        tcp_along: between.along,
+        tcp_off_line: between.off_line,
+    }
+}
+
+/// A pose as data: position, z-axis, roll-pitch-yaw in radians.
+fn pose_facts(p: &Isometry3<f64>) -> Pose {
+    let (r, pi, y) = p.rotation.euler_angles();
+    Pose {
+        position: p.translation.vector.into(),
+        z_axis: (p.rotation * Vector3::z()).into(),
+        rpy: [r, pi, y],
     }
 }
 

@@ -1,6 +1,7 @@
 //! The robot as kinematics: URDF reading and value checks, the kinematic model with its collision shapes,
-//! inverse kinematics, and the readable inspection of a loaded robot.
+//! inverse kinematics, and the inspection of a loaded robot (as text and as data).
 
+pub mod facts;
 pub mod grasp_frame;
 pub mod gripper;
 pub mod ik;
