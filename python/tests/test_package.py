@@ -237,3 +237,17 @@ def test_shards_merged_equal_the_whole_run(tmp_path: Path) -> None:
     assert merged.summary["successes"] == whole.summary["successes"]
     with pytest.raises(gh.HarnessError):
         gh.merge(tmp_path / "m2", shards[:2])
+
+
+@pytest.mark.parametrize("script,args,wrote", [
+    ("python_sweep.py", ["4"], "examples/out/python_sweep.png"),
+    ("python_shards.py", ["6", "2"], "results/py-shards/merged/trials.csv"),
+])
+def test_examples_run(script: str, args, wrote: str) -> None:
+    pytest.importorskip("matplotlib")
+    target = REPO / wrote
+    target.unlink(missing_ok=True)
+    p = subprocess.run([sys.executable, str(REPO / "examples" / script), *args], cwd=REPO,
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert target.stat().st_size > 0
