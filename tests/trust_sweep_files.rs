@@ -3,7 +3,8 @@
 //! count, a shard count of 1e12, 1e12 trials) gives one line naming the file and field in
 //! `report` and `merge` — no panic, no abort on a huge allocation; a failed sweep merge
 //! leaves `--out` as it was, so the re-merge works; merging a shard another process still
-//! runs (a real second `grasp-harness`) says it is in use, and an unfinished one says so.
+//! runs (a real second `grasp-harness`) says it is in use, and an unfinished one says so;
+//! so does merging a run shard still being written.
 
 mod common;
 use common::*;
@@ -187,4 +188,44 @@ fn merging_a_shard_that_still_runs_or_is_unfinished_says_so() {
     let o = harness_in(d, &["merge", "--out", "m", "sh0", "run1"]);
     assert_bad_input(&o, &["run1: is not a finished shard (sweep.csv missing)"]);
     assert!(!stderr(&o).contains("No such file"), "{}", stderr(&o));
+}
+
+#[test]
+fn merging_a_run_shard_that_still_runs_says_it_is_in_use() {
+    let t = scenes_copy();
+    let d = t.path();
+    let mut a = vec!["run", "--shard", "0/2", "--out", "a"];
+    a.extend_from_slice(&KIN);
+    assert_ok(&harness_in(d, &a));
+    let exe = env!("CARGO_BIN_EXE_grasp-harness");
+    let mut child = Command::new(exe)
+        .args([
+            "run",
+            "--trials",
+            "2000",
+            "--threads",
+            "1",
+            "--shard",
+            "1/2",
+        ])
+        .args(["--out", "b", "--quiet"])
+        .current_dir(d)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !d.join("b/run.json").is_file() {
+        assert!(started.elapsed().as_secs() < 60, "the shard did not start");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let o = harness_in(d, &["merge", "--out", "m", "a", "b"]);
+    let still = child.try_wait().unwrap().is_none();
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    child.wait().unwrap();
+    assert!(still, "the shard finished before the merge ran");
+    assert_bad_input(&o, &["b: in use by another grasp-harness process"]);
+    assert!(!d.join("m/trials.csv").exists());
 }
