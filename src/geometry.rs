@@ -295,7 +295,8 @@ fn load_meshes(
     path: &std::path::Path,
     format: &str,
 ) -> std::result::Result<Vec<rapier3d_meshloader::mesh_loader::Mesh>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("reading mesh: {e}"))?;
+    let bytes = crate::read::bytes(path, crate::read::MESH_LIMIT, "mesh files")
+        .map_err(|e| format!("reading mesh: {e}"))?;
     let loader = rapier3d_meshloader::mesh_loader::Loader::default();
     Ok(match format {
         "stl" => {

@@ -55,6 +55,7 @@ pub mod geometry;
 pub mod grasp;
 pub mod outcome;
 pub mod panics;
+pub mod read;
 pub mod robot;
 pub mod run;
 pub mod scene;

@@ -194,8 +194,7 @@ fn scene_err(path: &Path, message: impl Into<String>) -> HarnessError {
 /// # Ok::<(), grasp_harness::error::HarnessError>(())
 /// ```
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading scene", e))?;
+    let text = crate::read::text(path).map_err(|e| HarnessError::io(path, "reading scene", e))?;
     load_str(path, &text, overrides)
 }
 

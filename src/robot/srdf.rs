@@ -44,7 +44,7 @@ impl Srdf {
     /// Reads and parses `path`; a `.xacro` file is the one-line message with the `xacro`
     /// command to run.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::read::text(path)
             .map_err(|e| HarnessError::io(path, "reading the SRDF (robot.srdf)", e))?;
         if let Some(m) = xacro_message(path, &text, "srdf") {
             return Err(srdf_err(path, m));

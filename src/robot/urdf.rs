@@ -67,8 +67,7 @@ pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot> {
 /// [`read_urdf`] with extra folders searched for `package://` meshes (the scene's
 /// `robot.package_paths`, already resolved against the scene's folder).
 pub fn read_urdf_with(path: &Path, package_paths: &[PathBuf]) -> Result<urdf_rs::Robot> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading URDF", e))?;
+    let text = crate::read::text(path).map_err(|e| HarnessError::io(path, "reading URDF", e))?;
     if let Some(m) = xacro_message(path, &text, "urdf") {
         return Err(urdf_err(path, m));
     }

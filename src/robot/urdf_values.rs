@@ -122,7 +122,8 @@ fn check_mesh_file(file: &Path) -> Check {
     if !is_obj {
         return Ok(());
     }
-    let bytes = std::fs::read(file).map_err(|e| format!("cannot be read: {e}"))?;
+    let bytes = crate::read::bytes(file, crate::read::MESH_LIMIT, "mesh files")
+        .map_err(|e| format!("cannot be read: {e}"))?;
     let text = String::from_utf8_lossy(&bytes);
     let mut vertices = 0usize;
     for (n, line) in text.lines().enumerate() {

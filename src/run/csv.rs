@@ -54,7 +54,8 @@ pub fn csv_rows(records: &[TrialRecord]) -> Vec<u8> {
 ///
 /// Refuses a file whose header is not [`csv_header`] and a whole row that does not parse.
 pub fn read_rows(path: &Path) -> Result<(Vec<TrialRecord>, u64)> {
-    let bytes = std::fs::read(path).map_err(|e| HarnessError::io(path, "reading", e))?;
+    let bytes = crate::read::bytes(path, crate::read::TABLE_LIMIT, "tables")
+        .map_err(|e| HarnessError::io(path, "reading", e))?;
     let whole = whole_len(&bytes);
     check_header(path, &bytes[..whole])?;
     Ok((parse_rows(path, &bytes[..whole], true, 0)?, whole as u64))

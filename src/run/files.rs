@@ -67,7 +67,7 @@ impl RunFolder {
 
 /// Reads a JSON file written by this harness (run.json, summary.json).
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, "reading", e))?;
+    let text = crate::read::text(path).map_err(|e| HarnessError::io(path, "reading", e))?;
     serde_json::from_str(&text)
         .map_err(|e| HarnessError::corrupt(path, format!("not a valid file of this harness: {e}")))
 }

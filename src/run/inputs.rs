@@ -78,7 +78,8 @@ pub fn absolute(path: &Path) -> PathBuf {
 }
 
 fn digest(path: &Path) -> Result<InputFile> {
-    let bytes = std::fs::read(path).map_err(|e| HarnessError::io(path, "reading", e))?;
+    let bytes = crate::read::bytes(path, crate::read::MESH_LIMIT, "input files")
+        .map_err(|e| HarnessError::io(path, "reading", e))?;
     Ok(InputFile {
         path: path.display().to_string(),
         sha256: sha256_hex(&bytes),

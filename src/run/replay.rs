@@ -46,7 +46,7 @@ pub fn context_of(settings: &RunSettings) -> Result<TrialContext> {
     let scene_path = Path::new(recorded);
     let loaded = scene::load_str(scene_path, &settings.scene_text, &settings.overrides)?;
     let urdf_path = loaded.urdf_path();
-    let now = std::fs::read_to_string(&urdf_path)
+    let now = crate::read::text(&urdf_path)
         .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
     if now != settings.urdf_text {
         return Err(HarnessError::corrupt(
@@ -97,8 +97,8 @@ pub fn replay(dir: &Path, k: u64, trajectory: Option<&Path>, keep_steps: bool) -
 /// The settings of the run in `dir` and its recorded row of trial `k`.
 pub fn recorded_trial(dir: &Path, k: u64) -> Result<(RunSettings, TrialRecord)> {
     let run_json = dir.join(RUN_JSON);
-    let text = std::fs::read_to_string(&run_json)
-        .map_err(|e| HarnessError::io(&run_json, "reading", e))?;
+    let text =
+        crate::read::text(&run_json).map_err(|e| HarnessError::io(&run_json, "reading", e))?;
     let settings: RunSettings = serde_json::from_str(&text).map_err(|e| {
         HarnessError::corrupt(&run_json, format!("not a run.json of this harness: {e}"))
     })?;

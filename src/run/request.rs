@@ -217,7 +217,7 @@ impl RunRequest {
     pub fn settings(&self) -> Result<RunSettings> {
         let scene = self.scene();
         let urdf_path = scene.urdf_path();
-        let urdf_text = std::fs::read_to_string(&urdf_path)
+        let urdf_text = crate::read::text(&urdf_path)
             .map_err(|e| HarnessError::io(&urdf_path, "reading URDF", e))?;
         Ok(RunSettings {
             harness_version: VERSION.to_string(),

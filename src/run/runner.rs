@@ -137,7 +137,7 @@ fn resume(
     range: Range<u64>,
     tally: &mut Tally,
 ) -> Result<(RowsFile, u64)> {
-    let old: RunSettings = std::fs::read_to_string(&folder.run_json)
+    let old: RunSettings = crate::read::text(&folder.run_json)
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
         .ok_or_else(|| HarnessError::NothingToResume {
@@ -160,7 +160,7 @@ fn resume(
 /// The refusal to start a run in a folder that already holds one (without `--force`),
 /// naming what it holds as far as its `summary.json` tells.
 fn refusal(folder: &RunFolder) -> HarnessError {
-    let held = match std::fs::read_to_string(&folder.summary_json)
+    let held = match crate::read::text(&folder.summary_json)
         .ok()
         .and_then(|t| serde_json::from_str::<Summary>(&t).ok())
     {

@@ -35,7 +35,8 @@ pub fn verify_rows(folder: &RunFolder, seed: u64, range: Range<u64>) -> Result<V
             folder.progress_json.display()
         ))
     })?;
-    let mut bytes = std::fs::read(csv).map_err(|e| HarnessError::io(csv, "reading", e))?;
+    let mut bytes = crate::read::bytes(csv, crate::read::TABLE_LIMIT, "tables")
+        .map_err(|e| HarnessError::io(csv, "reading", e))?;
     let whole = whole_len(&bytes);
     check_header(csv, &bytes[..whole])?;
     let len = usize::try_from(kept.bytes).unwrap_or(usize::MAX);

@@ -91,7 +91,7 @@ fn resolve_table(
     }
     let dir = folder(path);
     let parent = path.parent().unwrap_or(Path::new("")).join(&file);
-    let text = std::fs::read_to_string(&parent).map_err(|e| {
+    let text = crate::read::text(&parent).map_err(|e| {
         err(ExtendsProblem::Unreadable {
             parent: parent.clone(),
             reason: e.to_string(),

@@ -363,7 +363,7 @@ struct Root {
 
 /// Reads `path` as a JSON object with a whole-number `format_version`.
 fn read_root(path: &Path) -> Result<Root, GateError> {
-    let text = std::fs::read_to_string(path).map_err(|e| GateError::Io {
+    let text = crate::read::text(path).map_err(|e| GateError::Io {
         path: path.to_path_buf(),
         message: format!("reading baseline: {e}"),
     })?;
@@ -711,7 +711,7 @@ mod tests {
         assert_eq!(b.entries.len(), 2);
         b.write(&path).unwrap();
         assert!(!dir.join("results").join("baseline.json.tmp").exists());
-        let text = std::fs::read_to_string(&path).unwrap();
+        let text = crate::read::text(&path).unwrap();
         assert!(text.starts_with("{\n  \"format_version\": 2,") && text.ends_with("}\n"));
         assert!(
             text.contains("\"SSSSSSSSSS SSSSSSSSSS SSSSSSSSSS SSSSSSSSSS SSSSSSSSSS\",\n"),
