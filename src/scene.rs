@@ -414,8 +414,9 @@ pub fn validate(s: &Scene) -> std::result::Result<(), String> {
     s.robustness.validate()?;
     s.outcome.validate()?;
     s.fault.validate()?;
-    check_step_count(&s.motion, &s.physics)?;
-    s.physics.validate()
+    s.physics.validate()?;
+    check_step_count(s)?;
+    s.robustness.check_dt(s.physics.dt)
 }
 
 /// Fewest arm joints that can reach a 6-D grasp pose.
@@ -438,13 +439,20 @@ pub fn check_opening(s: &Scene, opening: f64) -> std::result::Result<(), String>
 /// a time step far below the motion's durations would otherwise run a trial for hours.
 pub const MAX_STEPS_PER_TRIAL: u64 = 1_000_000;
 
-/// The motion's total duration at `physics.dt` stays within [`MAX_STEPS_PER_TRIAL`].
-fn check_step_count(m: &MotionConfig, p: &PhysicsSettings) -> std::result::Result<(), String> {
-    let total = m.pregrasp + m.approach + m.close + m.lift + m.hold;
+/// The motion's total duration, tugs included, at `physics.dt` stays within
+/// [`MAX_STEPS_PER_TRIAL`].
+fn check_step_count(s: &Scene) -> std::result::Result<(), String> {
+    let (m, p, r) = (&s.motion, &s.physics, &s.robustness);
+    let tugs = if r.enabled {
+        r.duration(r.directions.len() * r.accelerations.len())
+    } else {
+        0.0
+    };
+    let total = m.pregrasp + m.approach + m.close + m.lift + m.hold + tugs;
     let steps = (total / p.dt).ceil();
     if steps > MAX_STEPS_PER_TRIAL as f64 {
         return Err(format!(
-            "physics.dt: a trial of {total} s (the motion.* durations) would take {steps:.0} steps at dt = {} s, more than the bound {MAX_STEPS_PER_TRIAL}",
+            "physics.dt: a trial of {total} s (the motion.* durations and the robustness tugs) would take {steps:.0} steps at dt = {} s, more than the bound {MAX_STEPS_PER_TRIAL}",
             p.dt
         ));
     }

@@ -26,9 +26,11 @@ pub struct RobustConfig {
     /// Tug directions in the world frame (normalised; need not be unit length).
     pub directions: Vec<[f64; 3]>,
     /// Peak TCP accelerations, m/s², tried in this order, each in every direction: the
-    /// largest one whose tugs all hold is the trial's `robust_max_accel`.
+    /// largest one whose tugs all hold is the trial's `robust_max_accel`. Each is in (0, 1000]
+    /// and its tug D = a·T²·√3/10 at most 0.5 m.
     pub accelerations: Vec<f64>,
-    /// Duration of each half of a tug (out, then back), s.
+    /// Duration of each half of a tug (out, then back), s: 0.02 to 2, and at least 10
+    /// physics steps.
     pub move_time: f64,
     /// The cylinder is lost when it has slipped this far in the gripper (m) or a pad has let
     /// go at the end of a tug.
@@ -56,13 +58,34 @@ impl Default for RobustConfig {
 /// Most tugs (directions × accelerations) one trial may make.
 pub const MAX_TUGS: usize = 100;
 
+/// The range of `move_time`, s: shorter is a jolt the physics step cannot resolve, longer
+/// a tug that takes a trial's whole step budget.
+pub const MOVE_TIME_RANGE: [f64; 2] = [0.02, 2.0];
+
+/// The largest peak acceleration, m/s² (about 100 g).
+pub const MAX_ACCEL: f64 = 1000.0;
+
+/// The longest tug, m: D = a · T² / (10/√3) beyond this is a move no arm makes from the
+/// lifted pose, so the tug would never run.
+pub const MAX_TUG_DISTANCE: f64 = 0.5;
+
+/// Fewest physics steps in each half of a tug: fewer do not resolve its minimum-jerk
+/// profile, so the peak acceleration would not be the one named.
+pub const MIN_TUG_STEPS: f64 = 10.0;
+
 impl RobustConfig {
     /// Checks the section; messages name `robustness.*`.
     pub fn validate(&self) -> Result<(), String> {
         if !self.enabled {
             return Ok(());
         }
-        positive("robustness.move_time", self.move_time)?;
+        let [lo, hi] = MOVE_TIME_RANGE;
+        if !(lo..=hi).contains(&self.move_time) {
+            return Err(format!(
+                "robustness.move_time: must be {lo}..={hi} s, got {}",
+                self.move_time
+            ));
+        }
         positive("robustness.slip_limit", self.slip_limit)?;
         let n = self.directions.len() * self.accelerations.len();
         if n == 0 || n > MAX_TUGS {
@@ -79,7 +102,39 @@ impl RobustConfig {
             }
         }
         for (i, a) in self.accelerations.iter().enumerate() {
-            positive(&format!("robustness.accelerations[{i}]"), *a)?;
+            self.check_accel(i, *a)?;
+        }
+        Ok(())
+    }
+
+    /// Acceleration `i` is in (0, [`MAX_ACCEL`]] and its tug no longer than
+    /// [`MAX_TUG_DISTANCE`].
+    fn check_accel(&self, i: usize, a: f64) -> Result<(), String> {
+        let field = format!("robustness.accelerations[{i}]");
+        positive(&field, a)?;
+        if a > MAX_ACCEL {
+            return Err(format!(
+                "{field}: must be at most {MAX_ACCEL} m/s², got {a}"
+            ));
+        }
+        let d = self.distance(a);
+        if d > MAX_TUG_DISTANCE {
+            return Err(format!(
+                "{field}: {a} m/s² with robustness.move_time = {} s is a tug of {d:.3} m, more than {MAX_TUG_DISTANCE} m (lower the acceleration or move_time)",
+                self.move_time
+            ));
+        }
+        Ok(())
+    }
+
+    /// Each half of a tug spans at least [`MIN_TUG_STEPS`] physics steps of `dt`.
+    pub fn check_dt(&self, dt: f64) -> Result<(), String> {
+        if self.enabled && self.move_time / dt < MIN_TUG_STEPS {
+            return Err(format!(
+                "robustness.move_time: {} s is {:.1} physics steps at physics.dt = {dt} s; expected at least {MIN_TUG_STEPS} so the tug's peak acceleration is the one named",
+                self.move_time,
+                self.move_time / dt
+            ));
         }
         Ok(())
     }
