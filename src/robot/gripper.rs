@@ -224,7 +224,7 @@ pub fn mimic_relations(
     drive: usize,
     path: &Path,
 ) -> Result<Vec<Option<Mimic>>> {
-    (0..urdf.joints.len())
+    let rel = (0..urdf.joints.len())
         .map(|j| {
             if j == drive {
                 Ok(Some(Mimic::DRIVE))
@@ -232,7 +232,42 @@ pub fn mimic_relations(
                 follow(urdf, index, drive, j, path)
             }
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    for (j, m) in rel.iter().enumerate() {
+        if let Some(m) = m.filter(|_| j != drive) {
+            check_follower(urdf, drive, j, m).map_err(|e| urdf_err(path, e))?;
+        }
+    }
+    Ok(rel)
+}
+
+/// A follower's value over the drive's whole URDF range stays inside its own limits (a
+/// continuous joint on either side has none to check): an absurd `<mimic>` multiplier or
+/// offset would otherwise drive the follower far outside what it can reach.
+fn check_follower(
+    urdf: &urdf_rs::Robot,
+    drive: usize,
+    j: usize,
+    m: Mimic,
+) -> std::result::Result<(), String> {
+    use urdf_rs::JointType::{Continuous, Prismatic, Revolute};
+    let (d, f) = (&urdf.joints[drive], &urdf.joints[j]);
+    let limited = |t: &urdf_rs::JointType| matches!(t, Revolute | Prismatic);
+    if !limited(&d.joint_type) || !limited(&f.joint_type) || matches!(f.joint_type, Continuous) {
+        return Ok(());
+    }
+    let ends = [m.value(d.limit.lower), m.value(d.limit.upper)];
+    let (lo, hi) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+    let tol = 1e-6 * (1.0 + f.limit.lower.abs().max(f.limit.upper.abs()));
+    let inside =
+        lo.is_finite() && hi.is_finite() && lo >= f.limit.lower - tol && hi <= f.limit.upper + tol;
+    if inside {
+        return Ok(());
+    }
+    Err(format!(
+        "joint `{}`: its <mimic> of `{}` (multiplier {}, offset {}) gives {lo:.6e}..{hi:.6e} over the drive's limits {}..{}, outside its own limits {}..{}",
+        f.name, d.name, m.multiplier, m.offset, d.limit.lower, d.limit.upper, f.limit.lower, f.limit.upper
+    ))
 }
 
 /// How joint `start` follows the drive through its `<mimic>` chain, or None if the chain
