@@ -30,6 +30,10 @@ pub const FORMAT_VERSION: u32 = 2;
 /// The counts-only format that is still read to re-record its entries.
 pub const OLD_FORMAT_VERSION: u32 = 1;
 
+/// Most trials a baseline entry may hold (1e9): a count past it is an edited file, and
+/// the gate's sums over it stay far from `u64` overflow.
+pub const MAX_TRIALS: u64 = 1_000_000_000;
+
 /// `results/baseline.json`: one [`Entry`] per (scene name, mode).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -194,8 +198,11 @@ impl Baseline {
             let label = entry_label(i, raw);
             let r: Recipe = serde_json::from_value(raw.clone())
                 .map_err(|e| corrupt(format!("{label}: {e}")))?;
-            if r.trials == 0 {
-                return Err(corrupt(format!("{label}: `trials`: 0")));
+            if r.trials == 0 || r.trials > MAX_TRIALS {
+                return Err(corrupt(format!(
+                    "{label}: `trials`: {}; expected 1..={MAX_TRIALS}",
+                    r.trials
+                )));
             }
             if r.run_mode().is_err() {
                 return Err(corrupt(format!(
@@ -575,6 +582,24 @@ impl Entry {
         }
         if self.trials == 0 {
             return Err("`trials`: 0; a baseline needs at least one trial".into());
+        }
+        if self.trials > MAX_TRIALS {
+            return Err(format!(
+                "`trials`: {}; expected at most {MAX_TRIALS}",
+                self.trials
+            ));
+        }
+        if let Some((name, n)) = self.outcomes.iter().find(|(_, &n)| n > self.trials) {
+            return Err(format!(
+                "`outcomes`: `{name}` counts {n}, more than the {} trials",
+                self.trials
+            ));
+        }
+        if self.successes > self.trials {
+            return Err(format!(
+                "`successes` {} is more than the {} trials",
+                self.successes, self.trials
+            ));
         }
         if self.trial_range != [0, self.trials] {
             return Err(format!(

@@ -62,7 +62,7 @@ impl Model {
 
     /// Baseline failures F.
     fn failures(&self) -> u64 {
-        self.trials - self.successes
+        self.trials.saturating_sub(self.successes)
     }
 
     /// (r, g) for a drop of `d` (a share of all trials), or `None` if the baseline cannot
