@@ -58,10 +58,11 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// Copies a run folder's run.json, summary.json and trials.csv.
+/// Copies a run folder's run.json, summary.json, trials.csv and progress.json (the digest
+/// `report` verifies the rows against).
 fn copy_run(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
-    for f in ["run.json", "summary.json", "trials.csv"] {
+    for f in ["run.json", "summary.json", "trials.csv", "progress.json"] {
         std::fs::copy(from.join(f), to.join(f)).unwrap();
     }
 }
@@ -427,8 +428,9 @@ fn bad_runs_exit_2_with_one_line() {
     fields[8] = "not-a-number".into();
     lines[5] = fields.join(",");
     std::fs::write(corrupt.join("trials.csv"), lines.join("\n") + "\n").unwrap();
+    // The rows are verified against progress.json's digest first, as `--resume` does.
     let o = harness(&["report", "--run", &arg(&corrupt)]);
-    assert_bad_input(&o, &["trials.csv", "row 5"]);
+    assert_bad_input(&o, &["trials.csv", "progress.json"]);
 
     // Foreign CSV: another header.
     let foreign = d.join("foreign");
@@ -443,7 +445,7 @@ fn bad_runs_exit_2_with_one_line() {
     let header = text.lines().next().unwrap().to_string() + "\n";
     std::fs::write(empty.join("trials.csv"), header).unwrap();
     let o = harness(&["report", "--run", &arg(&empty)]);
-    assert_bad_input(&o, &["no trials"]);
+    assert_bad_input(&o, &["trials.csv", "fewer bytes than"]);
 
     // A folder that is not a run.
     let o = harness(&["report", "--run", &arg(&d)]);

@@ -10,10 +10,11 @@ use serde::Deserialize;
 use crate::error::{FolderProblem, HarnessError, Result};
 use crate::grasp::sampling::{Placement, UniformRange};
 use crate::grasp::seed::SweepParams;
-use crate::run::files::read_json;
+use crate::run::files::{read_json, RunFolder};
 use crate::run::record::{Mode, TrialRecord};
 use crate::run::settings::RunSettings;
 use crate::run::summary::Summary;
+use crate::run::verify::{verify_complete, verify_rows};
 use crate::scene::{OutcomeConfig, Scene};
 
 /// The recorded scene of a run (its text and `--set` overrides, loaded and validated as a
@@ -158,10 +159,18 @@ impl RunMeta {
             None
         };
         let scene = SceneInfo::load(&settings.scene_text, &settings.overrides);
-        let expected = settings.shard.map_or(settings.trials, |s| {
-            let r = s.range(settings.trials);
-            r.end - r.start
-        });
+        let range = settings
+            .shard
+            .map_or(0..settings.trials, |s| s.range(settings.trials));
+        let expected = range.end - range.start;
+        // The rows as `--resume` and `merge` verify them: digest, trial sequence, seed and
+        // count; a summary that says complete needs every trial.
+        let folder = RunFolder::new(dir);
+        if summary.as_ref().is_some_and(|s| s.complete) {
+            verify_complete(&folder, settings.seed, range)?;
+        } else {
+            verify_rows(&folder, settings.seed, range)?;
+        }
         Ok(RunMeta {
             dir: dir.to_path_buf(),
             label,
