@@ -138,10 +138,29 @@ pub fn report(a: &ReportArgs) -> Result<PathBuf> {
     Ok(out)
 }
 
+/// The largest |coordinate| of `pose --center` and `--standoff`, m (1000 km: far past any
+/// robot, and small enough that the seed's products stay finite).
+pub const MAX_POSE_METRES: f64 = 1e6;
+
 /// `pose`: the primary candidate as the JSON of SPEC §6.
 pub fn pose_json(a: &PoseArgs) -> Result<String> {
     let c = parse_vec3("--center", &a.center)?;
     let ax = parse_vec3("--axis", &a.axis)?;
+    if c.iter().any(|v| v.abs() > MAX_POSE_METRES) {
+        return Err(HarnessError::arg(
+            "--center",
+            format!(
+                "`{}`: each coordinate must be within ±{MAX_POSE_METRES:e} m",
+                a.center
+            ),
+        ));
+    }
+    if a.standoff.abs() > MAX_POSE_METRES {
+        return Err(HarnessError::arg(
+            "--standoff",
+            format!("`{:e}`: must be at most {MAX_POSE_METRES:e} m", a.standoff),
+        ));
+    }
     let cand = crate::grasp::seed::primary_pose(c.into(), ax.into(), a.standoff).map_err(|e| {
         let arg = match e {
             crate::grasp::seed::GraspMathError::BadAxis(_) => "--axis",
@@ -152,6 +171,16 @@ pub fn pose_json(a: &PoseArgs) -> Result<String> {
     })?;
     let m = cand.rotation.matrix();
     let rows: Vec<[f64; 3]> = (0..3).map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]).collect();
+    let finite = m.iter().chain(cand.position.iter()).all(|v| v.is_finite());
+    if !finite || !cand.theta.is_finite() {
+        return Err(HarnessError::arg(
+            "--center",
+            format!(
+                "`{}`: the pose is not finite for this centre, axis and standoff",
+                a.center
+            ),
+        ));
+    }
     let v = serde_json::json!({
         "theta_min": cand.theta,
         "position": [cand.position.x, cand.position.y, cand.position.z],
