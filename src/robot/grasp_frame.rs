@@ -332,10 +332,11 @@ fn clearing_move(
 
 /// The gripper's non-pad shaped links: no arm joint between them and the TCP link.
 fn gripper_links(model: &RobotModel) -> impl Iterator<Item = usize> + '_ {
-    (0..model.links.len()).filter(|&l| {
+    let groups = model.arm_groups();
+    (0..model.links.len()).filter(move |&l| {
         !model.links[l].shapes.is_empty()
             && !model.gripper.pads.contains(&l)
-            && !model.arm_joint_between(l, model.tcp_link)
+            && groups[l] == groups[model.tcp_link]
     })
 }
 

@@ -15,7 +15,7 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 
 use crate::error::{HarnessError, Result};
-use crate::geometry::MeshCollision;
+use crate::geometry::{element_shapes, MeshCollision};
 use crate::robot::gripper::{attach, mimic_relations, GripperConfig, Mimic};
 use crate::robot::names;
 use crate::robot::srdf::Srdf;
@@ -615,7 +615,8 @@ impl RobotModel {
                 self.link_poses(&self.home, g)
             })
             .collect();
-        let arm_between = |a: usize, b: usize| self.arm_joint_between(a, b);
+        let groups = self.arm_groups();
+        let arm_between = |a: usize, b: usize| groups[a] != groups[b];
         let touches = |a: usize, b: usize| {
             samples.iter().any(|poses| {
                 shapes_closer(&self.links[a], &poses[a], &self.links[b], &poses[b], margin)
@@ -634,17 +635,40 @@ impl RobotModel {
         to_root(&self.links, l).any(|i| i == ancestor)
     }
 
-    /// Whether the tree path between links `a` and `b` passes an arm joint.
+    /// Whether the tree path between links `a` and `b` passes an arm joint (one call costs
+    /// a pass over the links; for many pairs use [`Self::arm_groups`] once).
     pub fn arm_joint_between(&self, a: usize, b: usize) -> bool {
-        let pa: Vec<usize> = to_root(&self.links, a).collect();
-        let pb: Vec<usize> = to_root(&self.links, b).collect();
-        let common = pa.iter().find(|l| pb.contains(l)).copied();
-        let below = |path: &[usize]| {
-            path.iter()
-                .take_while(|l| Some(**l) != common)
-                .any(|&l| matches!(self.links[l].drive, Drive::Arm(_)))
-        };
-        below(&pa) || below(&pb)
+        let g = self.arm_groups();
+        g[a] != g[b]
+    }
+
+    /// For each link, the group of links it shares without an arm joint between: the tree
+    /// cut at every arm joint falls into subtrees, and the path between two links passes an
+    /// arm joint exactly when they lie in different ones. The group is named by its top
+    /// link (the root, or a link whose own joint is an arm joint). Linear in the links
+    /// (parents come before their children in [`Self::links`]).
+    pub fn arm_groups(&self) -> Vec<usize> {
+        let mut group: Vec<usize> = Vec::with_capacity(self.links.len());
+        for (l, link) in self.links.iter().enumerate() {
+            let top = match link.parent {
+                Some(p) if !matches!(link.drive, Drive::Arm(_)) => {
+                    // Parents come first; a parent after its child is walked to instead.
+                    group.get(p).copied().unwrap_or_else(|| self.group_top(p))
+                }
+                _ => l,
+            };
+            group.push(top);
+        }
+        group
+    }
+
+    /// The top link of `l`'s group (see [`Self::arm_groups`]), by walking to the root.
+    fn group_top(&self, l: usize) -> usize {
+        to_root(&self.links, l)
+            .find(|&i| {
+                self.links[i].parent.is_none() || matches!(self.links[i].drive, Drive::Arm(_))
+            })
+            .unwrap_or(l)
     }
 }
 
@@ -689,9 +713,19 @@ fn link_shapes(
                 continue;
             };
             let what = match &c.geometry {
-                urdf_rs::Geometry::Mesh { filename, .. } => {
-                    format!("mesh `{filename}` (unreadable, empty or degenerate?)")
-                }
+                // Read again for the reason (a failed conversion is not kept).
+                urdf_rs::Geometry::Mesh { filename, .. } => match element_shapes(c, mesh) {
+                    Err(why) => {
+                        return Err(urdf_err(
+                            path,
+                            format!(
+                                "link `{}`: <collision> #{k}: mesh `{filename}`: {why}",
+                                l.name
+                            ),
+                        ))
+                    }
+                    Ok(_) => format!("mesh `{filename}` (unreadable, empty or degenerate?)"),
+                },
                 g => format!("{g:?}"),
             };
             return Err(urdf_err(

@@ -133,24 +133,41 @@ struct MergedUrdf {
 /// inertial, by the parallel-axis theorem), except the links in `keep`. A multibody pays for
 /// every link in each substep's mass matrix, moving or not.
 fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> MergedUrdf {
-    let mut robot = urdf.clone();
-    // Original index of each remaining link and joint, removed in step with them.
-    let mut link_src: Vec<usize> = (0..robot.links.len()).collect();
-    let mut joint_src: Vec<usize> = (0..robot.joints.len()).collect();
-    while let Some(ji) = robot.joints.iter().position(|j| {
-        j.joint_type == urdf_rs::JointType::Fixed && !keep.contains(&j.child.link.as_str())
-    }) {
-        let joint = robot.joints.remove(ji);
-        joint_src.remove(ji);
+    use std::collections::HashMap;
+    // The fixed joints are folded in URDF order, each child into the link that is its
+    // parent by then (a parent folded earlier hands its children on): the same order, and
+    // so the same sums, as folding the first remaining fixed joint again and again, but in
+    // time linear in the links (by name, not by scanning every link for every joint).
+    let mut links: Vec<Option<urdf_rs::Link>> = urdf.links.iter().cloned().map(Some).collect();
+    let mut joints: Vec<Option<urdf_rs::Joint>> = urdf.joints.iter().cloned().map(Some).collect();
+    let mut by_name: HashMap<&str, usize> = HashMap::with_capacity(links.len());
+    for (i, l) in urdf.links.iter().enumerate().rev() {
+        by_name.insert(l.name.as_str(), i); // the first link of a name, as a scan finds it
+    }
+    // Joints by their parent link's name (as it is now).
+    let mut children: HashMap<String, Vec<usize>> = HashMap::new();
+    for (i, j) in urdf.joints.iter().enumerate() {
+        children.entry(j.parent.link.clone()).or_default().push(i);
+    }
+    for ji in 0..joints.len() {
+        let fold = joints[ji].as_ref().is_some_and(|j| {
+            j.joint_type == urdf_rs::JointType::Fixed && !keep.contains(&j.child.link.as_str())
+        });
+        if !fold {
+            continue;
+        }
+        let joint = joints[ji].take().expect("checked");
         let t = urdf_pose(&joint.origin);
-        let Some(ci) = robot.links.iter().position(|l| l.name == joint.child.link) else {
+        let Some(child) = by_name
+            .remove(joint.child.link.as_str())
+            .and_then(|ci| links[ci].take())
+        else {
             continue;
         };
-        let child = robot.links.remove(ci);
-        link_src.remove(ci);
-        let Some(parent) = robot.links.iter_mut().find(|l| l.name == joint.parent.link) else {
+        let Some(&pi) = by_name.get(joint.parent.link.as_str()) else {
             continue;
         };
+        let parent = links[pi].as_mut().expect("a named link is present");
         for mut c in child.collision {
             c.origin = iso_to_urdf(&(t * urdf_pose(&c.origin)));
             parent.collision.push(c);
@@ -160,23 +177,37 @@ fn merge_fixed_links(urdf: &urdf_rs::Robot, keep: &[&str]) -> MergedUrdf {
             parent.visual.push(v);
         }
         parent.inertial = merged_inertial(&parent.inertial, &child.inertial, &t);
-        for j in robot
-            .joints
-            .iter_mut()
-            .filter(|j| j.parent.link == joint.child.link)
-        {
-            j.parent.link = joint.parent.link.clone();
-            j.origin = iso_to_urdf(&(t * urdf_pose(&j.origin)));
+        let moved = children.remove(&joint.child.link).unwrap_or_default();
+        for &k in &moved {
+            if let Some(j) = joints[k].as_mut() {
+                j.parent.link = joint.parent.link.clone();
+                j.origin = iso_to_urdf(&(t * urdf_pose(&j.origin)));
+            }
         }
+        children
+            .entry(joint.parent.link.clone())
+            .or_default()
+            .extend(moved);
     }
     let mut link_of = vec![None; urdf.links.len()];
-    for (m, &o) in link_src.iter().enumerate() {
-        link_of[o] = Some(m);
+    let mut robot_links = Vec::new();
+    for (o, l) in links.into_iter().enumerate() {
+        if let Some(l) = l {
+            link_of[o] = Some(robot_links.len());
+            robot_links.push(l);
+        }
     }
     let mut joint_of = vec![None; urdf.joints.len()];
-    for (m, &o) in joint_src.iter().enumerate() {
-        joint_of[o] = Some(m);
+    let mut robot_joints = Vec::new();
+    for (o, j) in joints.into_iter().enumerate() {
+        if let Some(j) = j {
+            joint_of[o] = Some(robot_joints.len());
+            robot_joints.push(j);
+        }
     }
+    let mut robot = urdf.clone();
+    robot.links = robot_links;
+    robot.joints = robot_joints;
     MergedUrdf {
         robot,
         link_of,
