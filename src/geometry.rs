@@ -266,11 +266,17 @@ fn read_mesh_shapes(
         )
     })?;
     let meshes = load_meshes(path, format)?;
+    check_triangles(&meshes, mesh)?;
     let converter = mesh.converter();
     let mut out = Vec::new();
     for m in meshes.iter().filter(|m| !m.faces.is_empty()) {
-        let (shape, pose) = rapier3d_meshloader::load_from_raw_mesh(m, &converter, scale)
-            .map_err(|e| format!("converting mesh `{}`: {e}", m.name))?;
+        let converted = if m.faces.len() > DENSE_MESH_TRIANGLES {
+            let (vertices, faces) = unique_vertices(m, scale);
+            converter.convert(vertices, faces)
+        } else {
+            rapier3d_meshloader::load_from_raw_mesh(m, &converter, scale)
+        };
+        let (shape, pose) = converted.map_err(|e| format!("converting mesh `{}`: {e}", m.name))?;
         match shape.as_compound() {
             // V-HACD can emit flat slivers (seen in the Panda's link6): no volume, dropped.
             Some(parts) => out.extend(
@@ -287,6 +293,65 @@ fn read_mesh_shapes(
         return Err("the mesh has no faces".into());
     }
     Ok(out)
+}
+
+/// Most triangles a collision mesh file may hold as a convex hull (250 000: the hull of a
+/// finely tessellated sphere of that many loads in about 2 s; vendors' collision meshes
+/// have a few thousand); with `convex_decomposition`, [`MAX_DECOMPOSITION_TRIANGLES`].
+pub const MAX_HULL_TRIANGLES: usize = 250_000;
+/// Most triangles a collision mesh file may hold with `convex_decomposition` (V-HACD
+/// voxelises every triangle).
+pub const MAX_DECOMPOSITION_TRIANGLES: usize = 100_000;
+
+/// Above this many triangles a mesh's vertices are deduplicated before it is converted (the
+/// hull of 100 000 triangles then takes a tenth of the time). Vendors' collision meshes
+/// (a few thousand triangles) stay below it and are converted exactly as read, so their
+/// shapes, and every trial with them, are unchanged to the bit.
+pub const DENSE_MESH_TRIANGLES: usize = 20_000;
+
+/// The file's triangles are within the limit of `mesh`, else an error that says how to
+/// simplify the mesh.
+fn check_triangles(
+    meshes: &[rapier3d_meshloader::mesh_loader::Mesh],
+    mesh: MeshCollision,
+) -> std::result::Result<(), String> {
+    let n: usize = meshes.iter().map(|m| m.faces.len()).sum();
+    let (limit, how) = match mesh {
+        MeshCollision::ConvexHull => (MAX_HULL_TRIANGLES, "convex_hull"),
+        MeshCollision::ConvexDecomposition => (MAX_DECOMPOSITION_TRIANGLES, "convex_decomposition"),
+    };
+    if n > limit {
+        return Err(format!(
+            "{n} triangles, more than the {limit} a collision mesh may have with robot.mesh_collision = \"{how}\"; simplify it (e.g. MeshLab's Quadric Edge Collapse Decimation or Blender's Decimate modifier to a few thousand triangles: a collision shape needs no detail)"
+        ));
+    }
+    Ok(())
+}
+
+/// The mesh's vertices scaled by `scale`, each distinct position once (in order of first
+/// use; STL repeats every vertex in each of its triangles), and its faces re-indexed to them.
+fn unique_vertices(
+    m: &rapier3d_meshloader::mesh_loader::Mesh,
+    scale: Vector,
+) -> (Vec<Vector>, Vec<[u32; 3]>) {
+    let mut index: std::collections::HashMap<[u32; 3], u32> =
+        std::collections::HashMap::with_capacity(m.vertices.len());
+    let mut vertices = Vec::with_capacity(m.vertices.len());
+    let mut remap = Vec::with_capacity(m.vertices.len());
+    for v in &m.vertices {
+        let key = v.map(|x| if x == 0.0 { 0 } else { x.to_bits() });
+        let i = *index.entry(key).or_insert_with(|| {
+            vertices.push(Vector::new(v[0], v[1], v[2]) * scale);
+            (vertices.len() - 1) as u32
+        });
+        remap.push(i);
+    }
+    let faces = m
+        .faces
+        .iter()
+        .map(|f| f.map(|i| remap.get(i as usize).copied().unwrap_or(u32::MAX)))
+        .collect();
+    (vertices, faces)
 }
 
 /// The meshes of an STL or OBJ file (`format` its lower-case extension) as the loader reads
