@@ -259,7 +259,7 @@ fn every_collision_mesh_yields_a_solid_shape_even_beside_other_colliders() {
         (
             "mesh.stl",
             b"solid nothing\nendsolid\n",
-            "produced no collision shape",
+            "the mesh has no faces",
         ),
     ];
     for (name, bytes, needle) in cases {
