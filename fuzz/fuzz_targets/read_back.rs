@@ -23,7 +23,7 @@ use grasp_harness::run::finished::finished_run;
 use grasp_harness::run::replay::recorded_trial;
 use grasp_harness::run::settings::RunSettings;
 use grasp_harness::run::verify::{verify_complete, verify_rows};
-use grasp_harness::sweep::definition::{SweepDef, SWEEP_JSON};
+use grasp_harness::sweep::definition::{read_def, SWEEP_JSON};
 use grasp_harness::sweep::table::build_table;
 use libfuzzer_sys::fuzz_target;
 
@@ -71,10 +71,8 @@ fn sweep_file(body: &[u8]) {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(SWEEP_JSON);
     std::fs::write(&path, body).unwrap();
-    let Ok(def) = read_json::<SweepDef>(&path) else { return };
-    if def.points_len() > 10_000 {
-        return; // the grid itself is bounded by `--vary`; reading the folders is what is fuzzed
-    }
+    // As `report`, `merge` and `--resume` read it: verified before anything is indexed.
+    let Ok(def) = read_def(&dir) else { return };
     for p in def.points() {
         let _ = def.label(&p);
         let _ = def.overrides_of(&p);

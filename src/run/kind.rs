@@ -168,20 +168,12 @@ pub fn check_output(arg: &str, path: &Path, reads: &[&Path]) -> Result<()> {
     Ok(())
 }
 
-/// The text of the regular file `path` if it is at most 64 MB (a device or a huge file
-/// is not read).
+/// The text of the regular file `path` within [`crate::read::TEXT_LIMIT`] (a device, a
+/// folder or a larger file is not read).
 fn small_file(path: &Path) -> Option<String> {
-    use std::io::Read;
-    const LIMIT: u64 = 64 << 20;
     let meta = std::fs::metadata(path).ok()?;
-    if !meta.is_file() || meta.len() > LIMIT {
+    if !meta.is_file() {
         return None;
     }
-    let mut text = String::new();
-    std::fs::File::open(path)
-        .ok()?
-        .take(LIMIT)
-        .read_to_string(&mut text)
-        .ok()?;
-    Some(text)
+    crate::read::text(path).ok()
 }
