@@ -151,3 +151,26 @@ fn the_vendor_ur5e_and_2f85_files_parse() {
         assert_eq!(urdf.joints.len(), joints, "{file}");
     }
 }
+
+/// fuzz crash-179fe9bd: a multi-byte character just before a `prefix:` in a tag name
+/// (`<ěx:y/>`) made the prefix scan slice inside the character and panic.
+#[test]
+fn a_non_ascii_character_before_a_prefix_is_no_panic() {
+    let path = Path::new("/nonexistent/x.urdf");
+    for text in [
+        "<robot name=\"r\"><ěx:y/></robot>",
+        "<robot name=\"r\"><link name=\"a\"/><ě:y/>€x:z</robot>",
+    ] {
+        // Either a robot or a clear error; a panic fails the test.
+        let _ = parse_urdf(text, path);
+    }
+    // Non-ASCII text elsewhere still lets an undeclared vendor prefix be declared and ignored.
+    let text = format!(
+        "<robot name=\"r\"><!-- ř -->{}{J2}<drake:x/></robot>",
+        links()
+    );
+    assert!(
+        parse_urdf(&text, path).is_ok(),
+        "an unknown element is ignored"
+    );
+}

@@ -201,9 +201,12 @@ pub fn declare_prefixes(text: &str) -> std::borrow::Cow<'_, str> {
     let bytes = text.as_bytes();
     for (i, _) in text.match_indices(':') {
         // A name `p:local` starts after `<`, `</` or whitespace inside a tag.
+        // After the last character that cannot be in a name (which may be several bytes long).
         let start = text[..i]
-            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
-            .map_or(0, |k| k + 1);
+            .char_indices()
+            .rev()
+            .find(|&(_, c)| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
+            .map_or(0, |(k, c)| k + c.len_utf8());
         let prefix = &text[start..i];
         let before = start.checked_sub(1).map(|k| bytes[k]);
         let after_ok = bytes
