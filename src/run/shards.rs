@@ -27,6 +27,21 @@ struct ShardDir {
 /// Merges the shard folders `dirs` into `out` (it and the shards locked meanwhile: a shard
 /// a process still runs is refused by name). Returns the summary.
 ///
+/// Refuses an `--out` that is one of the shard folders `dirs` (a run's or a sweep's merge).
+pub fn out_not_a_shard(out: &Path, dirs: &[PathBuf]) -> Result<()> {
+    let out_abs = absolute(out);
+    match dirs.iter().find(|d| absolute(d) == out_abs) {
+        Some(d) => Err(HarnessError::arg(
+            "--out",
+            format!(
+                "{} is one of the shard folders; merge into another folder",
+                d.display()
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Refuses shards of different runs, of different shard counts, given twice, missing, or
 /// whose rows do not verify as exactly their trials; an `out` that is one of the shard
 /// folders; and an `out` that already holds a run (unless `force`). On failure `out` is
@@ -38,16 +53,7 @@ pub fn merge(out: &Path, dirs: &[PathBuf], force: bool) -> Result<Summary> {
             "give at least one shard folder",
         ));
     }
-    let out_abs = absolute(out);
-    if let Some(d) = dirs.iter().find(|d| absolute(d) == out_abs) {
-        return Err(HarnessError::arg(
-            "--out",
-            format!(
-                "{} is one of the shard folders; merge into another folder",
-                d.display()
-            ),
-        ));
-    }
+    out_not_a_shard(out, dirs)?;
     crate::run::kind::not_a_sweep(out)?;
     dirs.iter()
         .try_for_each(|d| crate::run::kind::one_kind(d))?;

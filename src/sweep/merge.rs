@@ -10,9 +10,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{FolderProblem, HarnessError, Result, ShardsProblem};
 use crate::run::files::{write_json_atomic, RunFolder};
-use crate::run::inputs::absolute;
 use crate::run::lock::FolderLock;
-use crate::run::shards::merge;
+use crate::run::shards::{merge, out_not_a_shard};
 use crate::sweep::definition::{holds_sweep, read_def, SweepDef, SWEEP_CSV, SWEEP_JSON};
 use crate::sweep::table::{build_table, write_csv, SweepRow};
 
@@ -22,16 +21,7 @@ use crate::sweep::table::{build_table, write_csv, SweepRow};
 /// (locked) or unfinished (no `sweep.csv`), and an `out` that is one of the shards or
 /// already holds a sweep or run (unless `force`: then all of it is replaced).
 pub fn merge_sweep(out: &Path, dirs: &[PathBuf], force: bool) -> Result<(SweepDef, Vec<SweepRow>)> {
-    let out_abs = absolute(out);
-    if let Some(d) = dirs.iter().find(|d| absolute(d) == out_abs) {
-        return Err(HarnessError::arg(
-            "--out",
-            format!(
-                "{} is one of the shard folders; merge into another folder",
-                d.display()
-            ),
-        ));
-    }
+    out_not_a_shard(out, dirs)?;
     dirs.iter()
         .try_for_each(|d| crate::run::kind::one_kind(d))?;
     let _shard_locks = finished_shards(dirs)?;
